@@ -2,6 +2,9 @@
 // rows sorted, j > i, with and without a skin, on awkward particle sets. A Verlet list must not go
 // stale before some particle has moved skin/2, and must go stale after. Through a running
 // simulation, a Verlet-list scene and a brute-force scene must follow the same trajectories.
+// With verlet_list::check_every > 1 (LAMMPS's `neigh_modify every N`) contacts can be missed: a
+// dangerous build must fail the step by default, and, when tolerated, the misses must be counted
+// exactly as an independent brute-force comparison counts them.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -13,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/thrown_by.hpp"
 #include "talus/talus.hpp"
 
 using namespace talus;
@@ -316,11 +320,11 @@ namespace {
 template <int D, class Real, class Neighbor>
 using gas_sim = simulation<dim<D>, Real, hertz_mindlin, Neighbor, velocity_verlet, boundary_set<plane>>;
 
-/// A polydisperse 10:1 gas (a few spheres of 5 mm among many of 0.5 mm) in a box of planes.
+/// A polydisperse 10:1 gas (a few spheres of 5 mm among many of 0.5 mm) in a box of planes, of
+/// side `box` (default 40 mm in 2D, 30 mm in 3D; smaller is denser).
 template <class Sim>
-void fill_gas(Sim& sim, std::uint64_t seed) {
+void fill_gas(Sim& sim, std::uint64_t seed, double box = Sim::dimension == 2 ? 0.04 : 0.03) {
     constexpr int D = Sim::dimension;
-    const double box = D == 2 ? 0.04 : 0.03;
     const std::size_t large = 4, small = D == 2 ? 150 : 400;
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
@@ -435,3 +439,342 @@ TEST_CASE_TEMPLATE_DEFINE("verlet_list and brute_force simulations of a 10:1 gas
     CHECK(a.elastic_energy().value() == b.elastic_energy().value());
 }
 TEST_CASE_TEMPLATE_INVOKE(same_trajectories, tag<float, 2>, tag<double, 2>, tag<float, 3>, tag<double, 3>);
+
+// ---- the displacement-check interval (check_every) and missed contacts --------------------------
+
+TEST_CASE_TEMPLATE_DEFINE("verlet_list with check_every = N looks at displacements only on every N-th call, at once "
+                          "on a particle-count change, and counts the contacts a dangerous build missed",
+                          T, verlet_check_interval) {
+    using Real = typename T::first_type;
+    constexpr int D = T::second_type::value;
+    using engine_t = typename verlet_list<cell_list>::template engine<Real, D>;
+    const double skin_m = 0.2e-3;
+    const Real r = Real(1e-3);
+    // Two spheres a hair beyond the listing distance, then moved 0.6 skin each straight at each
+    // other: they touch, unlisted, and each moved past skin/2.
+    std::vector<vec<Real, D>> start(2, vec<Real, D>::Zero());
+    start[1][0] = static_cast<Real>(2e-3 + 1.001 * skin_m);
+    std::vector<vec<Real, D>> touching = start;
+    touching[0][0] += static_cast<Real>(0.6 * skin_m);
+    touching[1][0] -= static_cast<Real>(0.6 * skin_m);
+    REQUIRE((touching[1] - touching[0]).norm() < 2 * r);
+    const std::vector<Real> radii{r, r};
+
+    for (const std::uint32_t every : {1u, 3u}) {
+        for (const bool tolerate : {false, true}) {
+            INFO("check_every = " << every << ", tolerate_missed_contacts = " << tolerate);
+            verlet_list<cell_list> d{units::length::from_value(skin_m), every, tolerate};
+            engine_t e{d};
+            CHECK(e.check_every() == every);
+            pair_list before, after;
+            e.build(start, radii, before);
+            REQUIRE(before.size() == 0);
+            for (std::uint32_t call = 1; call < every; ++call) CHECK_FALSE(e.needs_rebuild(touching));
+            // A count change is answered at once, between checks too, and does not use up a check.
+            CHECK(e.needs_rebuild(std::vector<vec<Real, D>>(3, vec<Real, D>::Zero())));
+            CHECK(e.needs_rebuild(touching));
+            e.build(touching, radii, after);
+            REQUIRE(after.size() == 1);
+            const bool dangerous = every > 1;
+            CHECK(e.statistics().builds == 2);
+            CHECK(e.statistics().dangerous_builds == (dangerous ? 1u : 0u));
+            if (dangerous && !tolerate) {
+                try {
+                    e.audit_rebuild(before, after, radii);
+                    FAIL("expected talus::simulation_error");
+                } catch (const simulation_error& err) {
+                    const std::string m = err.what();
+                    CHECK_MESSAGE(m.find("verlet_list.check_every = 3") != std::string::npos, m);
+                    CHECK_MESSAGE(m.find("verlet_list.skin = 0.0002 m") != std::string::npos, m);
+                    CHECK_MESSAGE(m.find("1 missed contact found") != std::string::npos, m);
+                    CHECK_MESSAGE(m.find("particles 0 and 1") != std::string::npos, m);
+                    CHECK_MESSAGE(m.find("check_every = 1") != std::string::npos, m);
+                }
+            } else {
+                CHECK_NOTHROW(e.audit_rebuild(before, after, radii));
+            }
+            // With check_every = 1 no build is dangerous and the audit looks for nothing.
+            CHECK(e.statistics().missed_contacts == (dangerous ? 1u : 0u));
+            // The audit is for the build that followed the dangerous check, once.
+            CHECK_NOTHROW(e.audit_rebuild(before, after, radii));
+            CHECK(e.statistics().missed_contacts == (dangerous ? 1u : 0u));
+            // Listed now: the next check that finds a particle past skin/2 is dangerous again, but
+            // nothing touching is unlisted.
+            std::vector<vec<Real, D>> apart = touching;
+            apart[0][0] -= static_cast<Real>(skin_m);
+            bool stale = false;
+            for (std::uint32_t call = 1; call <= every; ++call) stale = e.needs_rebuild(apart);
+            CHECK(stale);
+            e.build(apart, radii, before);
+            CHECK(e.statistics().dangerous_builds == (dangerous ? 2u : 0u));
+            if (dangerous && !tolerate) {
+                CHECK_THROWS_WITH_AS(e.audit_rebuild(after, before, radii),
+                                     doctest::Contains("0 missed contacts found"), simulation_error);
+            } else {
+                CHECK_NOTHROW(e.audit_rebuild(after, before, radii));
+            }
+            CHECK(e.statistics().missed_contacts == (dangerous ? 1u : 0u));
+        }
+    }
+    // A pair that first touches in the checking step is not missed: the rebuild lists it before
+    // its first force. Only touching at the last force evaluation (the call before the check) counts.
+    for (const bool tolerate : {false, true}) {
+        INFO("contact formed in the checking step, tolerate_missed_contacts = " << tolerate);
+        engine_t e{verlet_list<cell_list>{units::length::from_value(skin_m), 3, tolerate}};
+        pair_list before, after;
+        e.build(start, radii, before);
+        CHECK_FALSE(e.needs_rebuild(start));
+        CHECK_FALSE(e.needs_rebuild(start));
+        CHECK(e.needs_rebuild(touching));
+        e.build(touching, radii, after);
+        REQUIRE(after.size() == 1);
+        CHECK(e.statistics().dangerous_builds == 1);
+        if (tolerate) {
+            CHECK_NOTHROW(e.audit_rebuild(before, after, radii));
+        } else {
+            CHECK_THROWS_WITH_AS(e.audit_rebuild(before, after, radii), doctest::Contains("0 missed contacts found"),
+                                 simulation_error);
+        }
+        CHECK(e.statistics().missed_contacts == 0);
+    }
+}
+TEST_CASE_TEMPLATE_INVOKE(verlet_check_interval, tag<float, 2>, tag<double, 3>);
+
+TEST_CASE("find_unlisted_contacts counts the touching pairs of a list that another list lacks, by merging rows") {
+    // Four discs on a line: 0-1 and 2-3 touch, 1-2 do not; 0-3 far apart.
+    const std::vector<vec<double, 2>> x{{0.0, 0.0}, {1.5e-3, 0.0}, {4.0e-3, 0.0}, {5.9e-3, 0.0}};
+    const std::vector<double> r(4, 1e-3);
+    pair_list all;
+    brute_force::engine<double, 2>::build_with_skin(x, r, 1e-3, all); // 0-1, 1-2, 2-3
+    REQUIRE(all.size() == 3);
+    pair_list none;
+    none.offsets.assign(5, 0);
+    const unlisted_contacts missing_all = find_unlisted_contacts(none, all, x, r);
+    CHECK(missing_all.count == 2);
+    CHECK(missing_all.first_i == 0);
+    CHECK(missing_all.first_j == 1);
+    pair_list first_only; // holds 0-1 and a non-touching 1-2: only 2-3 is missing
+    first_only.offsets = {0, 1, 2, 2, 2};
+    first_only.neighbors = {1, 2};
+    const unlisted_contacts missing_one = find_unlisted_contacts(first_only, all, x, r);
+    CHECK(missing_one.count == 1);
+    CHECK(missing_one.first_i == 2);
+    CHECK(missing_one.first_j == 3);
+    CHECK(find_unlisted_contacts(all, all, x, r).count == 0);
+}
+
+TEST_CASE("verlet_list.check_every = 0 and a negative skin are refused by name") {
+    using talus::testing::thrown_by;
+    using sim_t = gas_sim<3, double, verlet_list<cell_list>>;
+    auto s = gas_settings<sim_t>();
+    s.neighbor_search.check_every = 0;
+    const invalid_parameter e = thrown_by([&] { sim_t sim(s); });
+    CHECK(e.parameter() == "verlet_list.check_every");
+    const std::string m = e.what();
+    CHECK_MESSAGE(m.find("verlet_list.check_every = 0 steps is out of range: expected >= 1") != std::string::npos, m);
+    const invalid_parameter direct = thrown_by([] {
+        verlet_list<brute_force>::engine<float, 2> engine(verlet_list<brute_force>{0.1_mm, 0});
+    });
+    CHECK(direct.parameter() == "verlet_list.check_every");
+    s.neighbor_search.check_every = 1;
+    s.neighbor_search.skin = units::length::from_value(-1e-4);
+    CHECK(thrown_by([&] { sim_t sim(s); }).parameter() == "verlet_list.skin");
+    s.neighbor_search.skin = 0.1_mm;
+    s.neighbor_search.check_every = 1000000;
+    CHECK_NOTHROW(sim_t{s});
+}
+
+TEST_CASE_TEMPLATE_DEFINE("verlet_list checking every step (check_every = 1) with a tiny or zero skin: no dangerous "
+                          "build, no missed contact, every touching pair listed, trajectories identical to brute force",
+                          T, check_every_step_misses_nothing) {
+    using Real = typename T::first_type;
+    constexpr int D = T::second_type::value;
+    using brute_sim = gas_sim<D, Real, brute_force>;
+    using verlet_sim = gas_sim<D, Real, verlet_list<cell_list>>;
+    const double dense_box = D == 2 ? 0.032 : 0.022; // ~42 % area, ~21 % volume fraction
+    for (const double skin_m : {0.0, 0.1e-3}) { // 0.1 mm: the skin that misses contacts at check_every = 20 below
+        INFO("skin = " << skin_m << " m");
+        brute_sim a(gas_settings<brute_sim>());
+        auto vs = gas_settings<verlet_sim>();
+        vs.neighbor_search.skin = units::length::from_value(skin_m);
+        REQUIRE(vs.neighbor_search.check_every == 1);
+        REQUIRE_FALSE(vs.neighbor_search.tolerate_missed_contacts);
+        verlet_sim b(vs);
+        fill_gas(a, 11, dense_box);
+        fill_gas(b, 11, dense_box);
+        const int steps = 400;
+        std::size_t contact_steps = 0, unlisted = 0;
+        double max_dev = 0;
+        for (int k = 0; k < steps; ++k) {
+            a.step();
+            b.step();
+            const auto& xa = a.particles().template get<field::position>();
+            const auto& xb = b.particles().template get<field::position>();
+            for (std::size_t i = 0; i < xa.size(); ++i) max_dev = std::max(max_dev, static_cast<double>((xa[i] - xb[i]).norm()));
+            // The brute-force list is exactly the touching pairs; each must be in the Verlet list.
+            const pair_list& touching = a.pairs();
+            contact_steps += touching.size();
+            for (std::size_t i = 0; i < xa.size(); ++i) {
+                const auto row = b.pairs().row(i);
+                for (std::uint32_t j : touching.row(i)) unlisted += !std::binary_search(row.begin(), row.end(), j);
+            }
+        }
+        const neighbor_search_statistics stats = b.neighbor_statistics();
+        std::printf("%dD %s, check_every = 1, skin %.3g mm: %llu builds in %d steps, %zu contact-steps, %zu unlisted\n",
+                    D, sizeof(Real) == 4 ? "float" : "double", skin_m * 1e3,
+                    static_cast<unsigned long long>(stats.builds), steps, contact_steps, unlisted);
+        CHECK(contact_steps > 1000); // a scene that collides
+        CHECK(unlisted == 0);
+        CHECK(max_dev == 0.0);
+        CHECK(stats.dangerous_builds == 0);
+        CHECK(stats.missed_contacts == 0);
+        // The tiny skin is used up within a few steps: the list is rebuilt often, and each rebuild
+        // was a chance to miss.
+        CHECK(stats.builds > static_cast<std::uint64_t>(steps / 4));
+        // brute_force reports its builds too: one per step, and one for the forces before the first.
+        CHECK(a.neighbor_statistics().builds == static_cast<std::uint64_t>(steps + 1));
+        CHECK(a.neighbor_statistics().dangerous_builds == 0);
+    }
+}
+TEST_CASE_TEMPLATE_INVOKE(check_every_step_misses_nothing, tag<float, 2>, tag<double, 2>, tag<float, 3>, tag<double, 3>);
+
+namespace {
+/// The gas with its displacements checked only every 20 steps and a 0.1 mm skin, which the
+/// fastest spheres (2 m/s: 20 um per 10 us step) use up in ~3 steps.
+template <class Sim>
+typename Sim::settings sparse_check_settings(bool tolerate) {
+    auto s = gas_settings<Sim>();
+    s.neighbor_search.skin = 0.1_mm;
+    s.neighbor_search.check_every = 20;
+    s.neighbor_search.tolerate_missed_contacts = tolerate;
+    return s;
+}
+} // namespace
+
+TEST_CASE_TEMPLATE_DEFINE("verlet_list checking every 20 steps with a small skin: by default the dangerous build "
+                          "fails the step, naming check_every and skin, and on_failure gets the last good state",
+                          T, sparse_check_fails) {
+    using Real = typename T::first_type;
+    constexpr int D = T::second_type::value;
+    using verlet_sim = gas_sim<D, Real, verlet_list<cell_list>>;
+    {
+        verlet_sim sim(sparse_check_settings<verlet_sim>(false));
+        fill_gas(sim, 7);
+        // Steps 1..19 check nothing; the check at step 20 finds spheres past skin/2.
+        CHECK_NOTHROW(sim.run_steps(19));
+        CHECK(sim.neighbor_statistics().builds == 1);
+        CHECK_THROWS_WITH_AS(sim.step(), doctest::Contains("verlet_list.check_every = 20"), simulation_error);
+        CHECK(sim.neighbor_statistics().dangerous_builds == 1);
+    }
+    {
+        // The interval counts from the last build, as LAMMPS's does: a structural rebuild (here
+        // after removing spheres, which renumbers them) restarts it, and is not itself audited.
+        verlet_sim sim(sparse_check_settings<verlet_sim>(false));
+        fill_gas(sim, 7);
+        sim.run_steps(10);
+        CHECK(sim.remove_if([](std::size_t i) { return i % 5 == 4; }) > 0);
+        CHECK_NOTHROW(sim.run_steps(19));
+        CHECK(sim.neighbor_statistics().builds == 2);
+        CHECK_THROWS_WITH_AS(sim.step(), doctest::Contains("step 30 "), simulation_error);
+    }
+    auto s = sparse_check_settings<verlet_sim>(false);
+    int calls = 0;
+    std::uint64_t handed_step = 0;
+    std::string handed_message;
+    s.on_failure = [&](const verlet_sim& good, const simulation_error& e) {
+        ++calls;
+        handed_step = good.step_count();
+        handed_message = e.what();
+    };
+    verlet_sim sim(s);
+    fill_gas(sim, 7);
+    std::string m;
+    try {
+        sim.run_steps(100);
+        FAIL("expected talus::simulation_error");
+    } catch (const simulation_error& e) {
+        m = e.what();
+    }
+    std::printf("%dD %s: %s\n", D, sizeof(Real) == 4 ? "float" : "double", m.c_str());
+    CHECK(calls == 1);
+    CHECK(handed_message == m);
+    CHECK(handed_step == 19);
+    CHECK(sim.step_count() == 19);
+    for (const char* words : {"step 20 ", "dangerous build", "verlet_list.check_every = 20", "verlet_list.skin = 0.0001 m",
+                              "more than skin/2 = 5e-05 m", "missed contact", "Set verlet_list.check_every = 1",
+                              "a larger verlet_list.skin", "tolerate_missed_contacts", "was restored and handed to on_failure"})
+        CHECK_MESSAGE(m.find(words) != std::string::npos, m, " should say: ", words);
+}
+TEST_CASE_TEMPLATE_INVOKE(sparse_check_fails, tag<float, 2>, tag<double, 3>);
+
+TEST_CASE_TEMPLATE_DEFINE("verlet_list checking every 20 steps, tolerating misses: the run goes on and every missed "
+                          "contact is counted, as many as an independent brute-force comparison finds",
+                          T, sparse_check_counts_misses) {
+    using Real = typename T::first_type;
+    constexpr int D = T::second_type::value;
+    using verlet_sim = gas_sim<D, Real, verlet_list<cell_list>>;
+    using brute_sim = gas_sim<D, Real, brute_force>;
+    verlet_sim sim(sparse_check_settings<verlet_sim>(true));
+    brute_sim reference(gas_settings<brute_sim>());
+    fill_gas(sim, 7);
+    fill_gas(reference, 7);
+    const int steps = 400, removal_step = 150;
+    std::uint64_t expected_missed = 0, dangerous_seen = 0, unlisted_contact_steps = 0;
+    for (int k = 0; k < steps; ++k) {
+        if (k == removal_step) {
+            // Renumbers the spheres: the counts must stay right across it.
+            const auto every_fifth = [](std::size_t i) { return i % 5 == 4; };
+            REQUIRE(sim.remove_if(every_fifth) == reference.remove_if(every_fifth));
+        }
+        const pair_list previous = sim.pairs();
+        // Where the step's predecessor computed its forces, with `previous`.
+        const std::vector<vec<Real, D>> last_force_positions = sim.particles().template get<field::position>();
+        const std::uint64_t dangerous_before = sim.neighbor_statistics().dangerous_builds;
+        REQUIRE_NOTHROW(sim.step());
+        reference.step();
+        const auto& x = sim.particles().template get<field::position>();
+        const auto& r = sim.particles().template get<field::radius>();
+        pair_list touching;
+        brute_force::engine<Real, D>::build_with_skin(x, r, Real(0), touching);
+        // Contact-steps without force: touching pairs the list in use does not hold.
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const auto row = sim.pairs().row(i);
+            for (std::uint32_t j : touching.row(i)) unlisted_contact_steps += !std::binary_search(row.begin(), row.end(), j);
+        }
+        if (sim.neighbor_statistics().dangerous_builds == dangerous_before) continue;
+        ++dangerous_seen;
+        // This step rebuilt after a dangerous check: the pairs that touched at the last force
+        // evaluation without being in the list used there, and are in the new list.
+        pair_list touched_before;
+        brute_force::engine<Real, D>::build_with_skin(last_force_positions, r, Real(0), touched_before);
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            const auto old_row = previous.row(i), new_row = sim.pairs().row(i);
+            for (std::uint32_t j : touched_before.row(i))
+                expected_missed += !std::binary_search(old_row.begin(), old_row.end(), j) &&
+                                   std::binary_search(new_row.begin(), new_row.end(), j);
+        }
+    }
+    const neighbor_search_statistics stats = sim.neighbor_statistics();
+    const auto& xs = sim.particles().template get<field::position>();
+    const auto& xr = reference.particles().template get<field::position>();
+    double max_dev = 0;
+    for (std::size_t i = 0; i < xs.size(); ++i) max_dev = std::max(max_dev, static_cast<double>((xs[i] - xr[i]).norm()));
+    std::printf("%dD %s, check_every = 20, skin 0.1 mm, %d steps: %llu builds, %llu dangerous, %llu missed contacts, "
+                "%llu contact-steps unlisted at the step's end; largest deviation from brute force %.3g m\n",
+                D, sizeof(Real) == 4 ? "float" : "double", steps, static_cast<unsigned long long>(stats.builds),
+                static_cast<unsigned long long>(stats.dangerous_builds),
+                static_cast<unsigned long long>(stats.missed_contacts),
+                static_cast<unsigned long long>(unlisted_contact_steps), max_dev);
+    CHECK(stats.dangerous_builds > 0);
+    CHECK(stats.missed_contacts > 0);
+    CHECK(stats.dangerous_builds == dangerous_seen);
+    CHECK(stats.missed_contacts == expected_missed);
+    // Every rebuild but the two structural ones (the first, the removal) followed a displacement
+    // check, and all of those were dangerous.
+    CHECK(stats.builds == 2 + stats.dangerous_builds);
+    // At most one rebuild per check.
+    CHECK(stats.dangerous_builds <= static_cast<std::uint64_t>(steps / 20));
+    // The misses cost accuracy: the run leaves the brute-force trajectory.
+    CHECK(max_dev > 0.0);
+}
+TEST_CASE_TEMPLATE_INVOKE(sparse_check_counts_misses, tag<float, 2>, tag<double, 2>, tag<double, 3>);

@@ -29,6 +29,7 @@
 #include "talus/core/type_list.hpp"
 #include "talus/core/units.hpp"
 #include "talus/core/vec.hpp"
+#include "talus/neighbor/neighbor_statistics.hpp"
 #include "talus/neighbor/pair_list.hpp"
 
 namespace talus {
@@ -67,6 +68,7 @@ public:
     using fields = unite<type_list<field::id>, typename kernel::fields, typename Integrator::template fields<rotating>,
                          typename BodyForces::fields...>;
     using store_type = particle_store<Real, D, fields>;
+    using neighbor_engine = typename Neighbor::template engine<Real, D>;
 
     /// An axis-aligned box the particles must stay in (see settings::domain).
     struct domain_box {
@@ -316,6 +318,18 @@ public:
     const pair_list& pairs() const { return pairs_; }
     const pair_history<history_type>& history() const { return history_; }
     const settings& config() const { return settings_; }
+    /// How often the neighbour search built its list since the simulation was constructed and, for
+    /// a search that reports them (verlet_list), its dangerous builds and missed contacts (zero for
+    /// the others, which rebuild every step and cannot miss a contact).
+    neighbor_search_statistics neighbor_statistics() const {
+        if constexpr (requires(const neighbor_engine& e) {
+                          { e.statistics() } -> std::same_as<neighbor_search_statistics>;
+                      }) {
+            return neighbor_.statistics();
+        } else {
+            return {neighbor_builds_, 0, 0};
+        }
+    }
 
     // ---- saving and restoring the state (checkpoints: talus/io/checkpoint.hpp) -----------------
 
@@ -431,7 +445,9 @@ private:
     void check_time_step() {
         if (store_.empty()) return;
         const double limit = settings_.max_rayleigh_fraction * min_rayleigh_time_;
-        if (static_cast<double>(dt_) > limit) {
+        // The step as asked for, not as rounded to Real: a float step of exactly the limit rounds up
+        // by up to half an ulp, and that must not refuse it.
+        if (settings_.time_step.value() > limit) {
             throw invalid_parameter("time_step",
                                     "time_step = " + detail::to_text(static_cast<double>(dt_)) +
                                         " s is out of range: expected <= " + detail::to_text(limit) + " s, which is " +
@@ -443,7 +459,21 @@ private:
     }
 
     void update_neighbors() {
-        if (must_rebuild_ || neighbor_.needs_rebuild(store_.template get<field::position>())) rebuild_neighbors({});
+        if (must_rebuild_) {
+            rebuild_neighbors({});
+            return;
+        }
+        const auto& x = store_.template get<field::position>();
+        if (!neighbor_.needs_rebuild(x)) return;
+        rebuild_neighbors({});
+        // Only here are the replaced list (now in scratch_pairs_) and the new one lists of the same
+        // particles in the same numbering, so a search may compare them to find contacts it missed
+        // (verlet_list with check_every > 1); a simulation_error it throws fails the step.
+        if constexpr (requires(neighbor_engine& e, const pair_list& p, const std::vector<Real>& r) {
+                          e.audit_rebuild(p, p, r);
+                      }) {
+            neighbor_.audit_rebuild(scratch_pairs_, pairs_, store_.template get<field::radius>());
+        }
     }
 
     std::string who(std::size_t i) const {
@@ -725,6 +755,7 @@ private:
         history_.remap(pairs_, scratch_pairs_, index_map);
         std::swap(pairs_, scratch_pairs_);
         must_rebuild_ = false;
+        ++neighbor_builds_;
     }
 
     /// The forces of the current state, after a change made outside step(). Only a time step may
@@ -761,8 +792,10 @@ private:
     Real dt_ = 0;
     typename Law::template params<Real> pp_params_{};
     store_type store_;
-    typename Neighbor::template engine<Real, D> neighbor_;
+    neighbor_engine neighbor_;
     pair_list pairs_, scratch_pairs_;
+    /// Lists built, for neighbor_statistics() of searches that do not count their own.
+    std::uint64_t neighbor_builds_ = 0;
     [[no_unique_address]] pair_history<history_type> history_;
     walls_type walls_;
     std::vector<typename Law::template params<Real>> wall_params_;

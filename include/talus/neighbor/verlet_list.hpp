@@ -2,8 +2,19 @@
 // A Verlet list over another search: pairs within r_i + r_j + skin are listed, and the list is
 // rebuilt only when some particle has moved more than skin/2 since the last build. No contact can
 // then be missed: two particles that each moved less than skin/2 approached by less than the skin.
+//
+// That holds only if the displacements are checked at every step (check_every = 1, the default).
+// check_every = N > 1 reproduces LIGGGHTS/LAMMPS `neigh_modify every N check yes`, for comparisons:
+// between checks a pair may come into contact unlisted and get no force. A check that finds a
+// particle past skin/2 then makes a *dangerous* build; after it, audit_rebuild counts the pairs
+// that touched at the last force evaluation but were not listed (missed contacts), and fails the
+// step unless tolerate_missed_contacts is set. docs/concepts.md (neighbour search), docs/robustness.md.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "talus/core/concepts.hpp"
@@ -11,13 +22,55 @@
 #include "talus/core/units.hpp"
 #include "talus/core/vec.hpp"
 #include "talus/neighbor/cell_list.hpp"
+#include "talus/neighbor/neighbor_statistics.hpp"
 #include "talus/neighbor/pair_list.hpp"
 
 namespace talus {
 
+/// Pairs of one list that touch but are absent from another list of the same particles.
+struct unlisted_contacts {
+    std::uint64_t count = 0;
+    /// The first such pair in row order (meaningful only when count > 0), for error messages.
+    std::uint32_t first_i = 0, first_j = 0;
+};
+
+/// The pairs of `current` that touch at `x` (|x_i - x_j| < r_i + r_j, judged as the force kernel
+/// judges it) and are not in `previous`. Both lists must number the same particles the same way.
+/// Both have sorted rows of j > i, so each row is one merge: O(pairs), and a distance only for the
+/// pairs `previous` lacks.
+template <class Real, int Dim>
+unlisted_contacts find_unlisted_contacts(const pair_list& previous, const pair_list& current,
+                                         const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r) {
+    unlisted_contacts found;
+    for (std::size_t i = 0; i < current.particle_count(); ++i) {
+        const std::span<const std::uint32_t> before =
+            i < previous.particle_count() ? previous.row(i) : std::span<const std::uint32_t>{};
+        std::size_t a = 0;
+        for (const std::uint32_t j : current.row(i)) {
+            while (a < before.size() && before[a] < j) ++a;
+            if (a < before.size() && before[a] == j) continue;
+            const Real sum = r[i] + r[j];
+            if ((x[i] - x[j]).squaredNorm() >= sum * sum) continue;
+            if (found.count == 0) {
+                found.first_i = static_cast<std::uint32_t>(i);
+                found.first_j = j;
+            }
+            ++found.count;
+        }
+    }
+    return found;
+}
+
 template <class Inner = cell_list>
 struct verlet_list {
     units::length skin = units::length::from_value(0.0);
+    /// Steps between displacement checks. 1 (the default) checks every step and is the only value
+    /// that cannot miss a contact; the check costs ~1 ns per particle, about 1 % of a step, so
+    /// skipping it buys almost nothing. N > 1 is `neigh_modify every N check yes`, for comparisons.
+    std::uint32_t check_every = 1;
+    /// false: a dangerous build (see above) fails the step with a simulation_error. true: the run
+    /// goes on and the misses are counted (simulation::neighbor_statistics()), to measure their cost.
+    bool tolerate_missed_contacts = false;
 
     template <class Real, int Dim>
     class engine {
@@ -27,16 +80,34 @@ struct verlet_list {
 
     public:
         engine() = default;
-        explicit engine(const verlet_list& d) : skin_(static_cast<Real>(d.skin.value())) {
+        explicit engine(const verlet_list& d)
+            : skin_(static_cast<Real>(d.skin.value())), check_every_(d.check_every),
+              tolerate_missed_contacts_(d.tolerate_missed_contacts) {
             require(d.skin.value() >= 0.0 && std::isfinite(d.skin.value()), "verlet_list.skin", d.skin.value(),
                     "m", "finite and >= 0 m");
+            require(d.check_every >= 1, "verlet_list.check_every", d.check_every, "steps",
+                    ">= 1 step (1, the default, checks every step and cannot miss a contact)");
         }
 
-        bool needs_rebuild(const std::vector<vec<Real, Dim>>& x) const {
+        /// True when the particle count changed (at once, whatever check_every) or, on every
+        /// check_every-th call since the last build, when some particle has moved more than skin/2.
+        /// Called once per step, at the positions the step's forces will be computed at.
+        bool needs_rebuild(const std::vector<vec<Real, Dim>>& x) {
             if (x.size() != reference_.size()) return true;
+            ++calls_since_build_;
+            if (calls_since_build_ % check_every_ != 0) {
+                // The positions of the last force evaluation before a check: a pair that touched
+                // there unlisted certainly went without force. One copy per interval.
+                if ((calls_since_build_ + 1) % check_every_ == 0) positions_before_check_ = x;
+                return false;
+            }
             const Real limit = Real(0.25) * skin_ * skin_; // (skin/2)^2
             for (std::size_t i = 0; i < x.size(); ++i) {
-                if ((x[i] - reference_[i]).squaredNorm() > limit) return true;
+                if ((x[i] - reference_[i]).squaredNorm() > limit) {
+                    // Checked every step, the first step past skin/2 is caught and nothing was missed.
+                    if (check_every_ > 1) pending_danger_ = largest_displacement(x);
+                    return true;
+                }
             }
             return false;
         }
@@ -45,16 +116,101 @@ struct verlet_list {
             inner_.build_with_skin(x, r, skin_, out);
             reference_ = x;
             ++builds_;
+            calls_since_build_ = 0;
+            // Only the build that follows the dangerous check is dangerous: a check that asked for
+            // a rebuild nobody made must not mark a later, unrelated one.
+            unaudited_danger_ = pending_danger_;
+            pending_danger_.reset();
+            if (unaudited_danger_) ++dangerous_builds_;
+        }
+
+        /// Called right after a build that needs_rebuild asked for, with the list that build
+        /// replaced: same particles, same numbering (the simulation never calls it after a
+        /// structural rebuild, where indices change). After a dangerous build it counts the missed
+        /// contacts and throws simulation_error unless tolerate_missed_contacts; otherwise it does
+        /// nothing. A missed contact is a pair of `current`, absent from `previous`, that touched
+        /// at the positions of the call before the check, where the last forces were computed
+        /// with `previous`. A pair that first touched in the checking step itself is not one: the
+        /// rebuild lists it before its first force.
+        void audit_rebuild(const pair_list& previous, const pair_list& current, const std::vector<Real>& r) {
+            if (!unaudited_danger_) return;
+            const danger found = *unaudited_danger_;
+            unaudited_danger_.reset();
+            // A list of other particles cannot be compared; the build is still dangerous.
+            const bool comparable = previous.particle_count() == current.particle_count() &&
+                                    current.particle_count() == positions_before_check_.size() &&
+                                    r.size() == positions_before_check_.size();
+            const unlisted_contacts missed =
+                comparable ? find_unlisted_contacts(previous, current, positions_before_check_, r) : unlisted_contacts{};
+            missed_contacts_ += missed.count;
+            if (!tolerate_missed_contacts_) throw simulation_error(describe(found, missed, comparable));
         }
 
         Real skin() const { return skin_; }
+        std::uint32_t check_every() const { return check_every_; }
         std::size_t build_count() const { return builds_; }
+        neighbor_search_statistics statistics() const { return {builds_, dangerous_builds_, missed_contacts_}; }
 
     private:
+        /// What a dangerous check found: the particle that had moved farthest since the last build.
+        struct danger {
+            std::size_t particle = 0;
+            double displacement = 0;
+            std::uint64_t steps_since_build = 0;
+        };
+
+        // Only on the dangerous path: the message reports the worst particle, not the first found.
+        danger largest_displacement(const std::vector<vec<Real, Dim>>& x) const {
+            danger worst{0, 0.0, calls_since_build_};
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                const double d = std::sqrt(static_cast<double>((x[i] - reference_[i]).squaredNorm()));
+                if (d > worst.displacement) {
+                    worst.particle = i;
+                    worst.displacement = d;
+                }
+            }
+            return worst;
+        }
+
+        std::string describe(const danger& found, const unlisted_contacts& missed, bool comparable) const {
+            using detail::to_text;
+            const double skin = static_cast<double>(skin_);
+            std::string m = "neighbour search: dangerous build: verlet_list.check_every = " +
+                            std::to_string(check_every_) + " checks the displacements only every " +
+                            std::to_string(check_every_) + " steps, and the check " +
+                            std::to_string(found.steps_since_build) + " steps after the last build found particle " +
+                            std::to_string(found.particle) + " displaced by " + to_text(found.displacement) +
+                            " m, more than skin/2 = " + to_text(0.5 * skin) + " m (verlet_list.skin = " +
+                            to_text(skin) + " m): contacts may have formed unlisted, with no force, in the unchecked steps; ";
+            if (comparable) {
+                m += std::to_string(missed.count) + " missed contact" + (missed.count == 1 ? "" : "s") +
+                     " found (pairs that touched at the last force evaluation without being listed";
+                if (missed.count > 0)
+                    m += ", e.g. particles " + std::to_string(missed.first_i) + " and " + std::to_string(missed.first_j);
+                m += "; contacts made and broken between checks leave no trace)";
+            } else {
+                m += "missed contacts not counted (the replaced list is of other particles)";
+            }
+            m += ". Set verlet_list.check_every = 1 (the default, which cannot miss a contact), or a larger "
+                 "verlet_list.skin (this interval needed more than 2 x " +
+                 to_text(found.displacement) + " m = " + to_text(2 * found.displacement) +
+                 " m), or verlet_list.tolerate_missed_contacts = true to run on and count the misses "
+                 "(simulation::neighbor_statistics())";
+            return m;
+        }
+
         Real skin_ = 0;
+        std::uint32_t check_every_ = 1;
+        bool tolerate_missed_contacts_ = false;
         typename Inner::template engine<Real, Dim> inner_;
         std::vector<vec<Real, Dim>> reference_;
-        std::size_t builds_ = 0;
+        std::vector<vec<Real, Dim>> positions_before_check_; ///< kept only when check_every > 1
+        std::uint64_t calls_since_build_ = 0;
+        std::optional<danger> pending_danger_;   ///< found by needs_rebuild, for the build that follows
+        std::optional<danger> unaudited_danger_; ///< that build, waiting for audit_rebuild
+        std::uint64_t builds_ = 0;
+        std::uint64_t dangerous_builds_ = 0;
+        std::uint64_t missed_contacts_ = 0;
     };
 };
 
