@@ -222,7 +222,9 @@ public:
                                        talus::boundary_set<talus::plane, talus::slotted_plane>, talus::gravity>;
     static constexpr int up = D - 1;
 
-    explicit precision_silo(const bed& b, const silo::config& c = silo_config(D)) : c_(c), sim_(make_settings(c), talus::gravity{}) {
+    explicit precision_silo(const bed& b, const silo::config& c = silo_config(D), const Law& law = {},
+                            std::uint32_t check_every = 1)
+        : c_(c), sim_(make_settings(c, law, check_every), talus::gravity{}) {
         const double L = c.width.value();
         auto length = [](double v) { return units::length::from_value(v); };
         auto at = [&](double x) {
@@ -268,8 +270,16 @@ public:
     }
 
 private:
-    static typename sim_type::settings make_settings(const silo::config& c) {
+    static typename sim_type::settings make_settings(const silo::config& c, const Law& law, std::uint32_t check_every) {
         auto s = standard_settings<sim_type>(c.skin);
+        s.contact_law = law;
+        if constexpr (requires { s.neighbor_search.check_every; }) {
+            s.neighbor_search.check_every = check_every;
+            // The accuracy sweep measures what missed contacts cost, so it lets them happen (and counts them).
+            s.neighbor_search.tolerate_missed_contacts = check_every > 1;
+        } else if (check_every != 1) {
+            throw std::invalid_argument("this build's verlet_list has no check_every");
+        }
         s.particle_material = c.particle;
         s.particle_particle = c.particle_particle;
         const double r_min = (c.diameter.value() - c.diameter_spread.value()) / 2;
