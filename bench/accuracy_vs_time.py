@@ -244,7 +244,7 @@ def report(sw, preset, figures_rel, figure_names, notes, started, load):
     w("")
     w(f"**Run.** {started} UTC, preset `{preset}`, {sw.replicas} replica(s) per silo setting, {machine()}; "
       f"load average at the start {load}. Costs are CPU seconds of the process (two runs at a time, one per core), "
-      "so other work on the machine inflates them less than wall time; the wall times are in the JSON files of the runs.")
+      "so other work on the machine inflates them less than wall time; the wall times are given beside them.")
     w("")
     w("## The measurements")
     w("")
@@ -271,8 +271,8 @@ def report(sw, preset, figures_rel, figure_names, notes, started, load):
 
     w("## Silo flow rate: every setting")
     w("")
-    w("| setting | Q [g/s] | error vs quasi-2D reference | error vs 2D reference | CPU s per sim. s | × baseline | list builds per sim. s | missed contacts |")
-    w("|---|---:|---:|---:|---:|---:|---:|---:|")
+    w("| setting | Q [g/s] | error vs quasi-2D reference | error vs 2D reference | CPU s per sim. s | wall s per sim. s | × baseline (CPU) | list builds per sim. s | missed contacts |")
+    w("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for s in sorted(sw.groups, key=lambda s: (s[0][:2], s[0], s[2] != 0.4 or s[3] != 1, s[2], s[3], s[1])):
         e, sig = sw.error(s, ref)
         e2, sig2 = sw.error(s, REFERENCE_2D)
@@ -285,7 +285,7 @@ def report(sw, preset, figures_rel, figure_names, notes, started, load):
         e2_text = f"{fmt_pct(e2)} ± {100 * sig2:.1f} %" if s[0].startswith("2d") and s != REFERENCE_2D else "–"
         e_text = f"{fmt_pct(e)} ± {100 * sig:.1f} %" if s != ref else "–"
         w(f"| {label(s)}{mark} | {1e3 * sw.q(s):.3f} ± {1e3 * sw.q_sigma(s):.3f} | {e_text} | {e2_text} | "
-          f"{sw.cost(s):.1f} | {sw.cost(s) / sw.cost(base):.2f} | {builds:.0f} | {missed_text} |")
+          f"{sw.cost(s):.1f} | {sw.wall(s):.1f} | {sw.cost(s) / sw.cost(base):.2f} | {builds:.0f} | {missed_text} |")
     w("")
 
     w("## For an error under X % in Q")

@@ -1,7 +1,10 @@
 #pragma once
-// Symplectic (semi-implicit) Euler, first order:
+// Symplectic (semi-implicit) Euler:
 //   x += dt v;  [forces];  v += dt F/m   (and w += dt T/I when the scene rotates).
-// Cheaper than velocity Verlet by one half kick per step; its energy error is O(dt) but bounded.
+// Cheaper than velocity Verlet by one half kick per step. Its positions follow the same leapfrog
+// as velocity Verlet's (whose forces also see the half-step velocity), so the trajectories agree
+// up to rounding; what differs is v, here the half-step velocity: a first-order estimate of the
+// velocity at the step, so energies read between steps carry an O(dt) error.
 #include "talus/core/fields.hpp"
 #include "talus/core/type_list.hpp"
 
