@@ -149,11 +149,13 @@ def plots(sw, figures):
     os.makedirs(figures, exist_ok=True)
     out = []
     # Pareto: |error in Q| against cost, every setting, marked by what it varies.
-    fig, ax = plt.subplots(figsize=(7.5, 5))
+    fig, ax = plt.subplots(figsize=(11, 5.5))
     styles = {"2d-double-hm-vv": ("o", "C0"), "2d-double-hm-se": ("s", "C1"), "2d-float-hm-vv": ("^", "C2"),
               "2d-double-lsd-vv": ("D", "C3"), "3d-double-hm-vv": ("o", "C4"), "3d-double-hm-se": ("s", "C5"),
               "3d-float-hm-vv": ("^", "C6"), "3d-double-lsd-vv": ("D", "C7")}
     seen = set()
+    floor = 0.05  # %: errors below this are drawn on it (the noise floor is ~10 times higher)
+    points = []
     for s in sw.groups:
         if s == sw.reference:
             continue
@@ -162,14 +164,30 @@ def plots(sw, figures):
         face = color if (s[2] == 0.4 and s[3] == 1) else "none"
         lab = describe(s[0]) if s[0] not in seen else None
         seen.add(s[0])
-        ax.errorbar(sw.cost(s), 100 * abs(e), yerr=100 * sig, fmt=marker, color=color, mfc=face, label=lab, capsize=2)
+        y = max(100 * abs(e), floor)
+        ax.errorbar(sw.cost(s), y, yerr=[[min(100 * sig, y - floor * 0.99)], [100 * sig]], fmt=marker, color=color,
+                    mfc=face, label=lab, capsize=2)
+        points.append((sw.cost(s), y))
+        if s[3] != 1 and abs(e) > 0.2:
+            ax.annotate(f"check every {s[3]}, skin {s[2]:g} mm:\nmissed contacts", (sw.cost(s), y), fontsize=7,
+                        xytext=(8, -4), textcoords="offset points")
+    # The Pareto front: the settings that no other setting beats in both cost and error.
+    front, best = [], float("inf")
+    for c, y in sorted(points):
+        if y < best:
+            front.append((c, y))
+            best = y
+    ax.step([c for c, _ in front], [y for _, y in front], where="post", color="black", lw=0.8, alpha=0.5,
+            label="Pareto front")
     dim = sw.reference[0][:2]
     ax.axhline(100 * sw.noise[dim] / sw.q(sw.reference), color="grey", ls=":", lw=1, label=f"scatter of one {dim.upper()} run")
     ax.set_xscale("log")
+    ax.set_yscale("log")
     ax.set_xlabel("cost: CPU seconds per simulated second of discharge")
-    ax.set_ylabel(f"|Q - Q_ref| / Q_ref  [%]   (ref: {label(sw.reference)})", fontsize=7)
-    ax.set_title("Silo flow rate: error against cost (hollow: other skin / check interval)")
-    ax.legend(fontsize=7)
+    ax.set_ylabel("|Q - Q_ref| / Q_ref  [%]")
+    ax.set_title(f"Silo flow rate: error against cost\nref: {label(sw.reference)}; hollow: other skin or check interval",
+                 fontsize=9)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     name = "pareto-flow-rate.png"
     fig.savefig(os.path.join(figures, name), dpi=110)
@@ -242,8 +260,8 @@ def report(sw, preset, figures_rel, figure_names, notes, started, load):
     w("`bench/accuracy_vs_time.py` (`scripts/run-accuracy-study.sh`); the measurements are those of `bench/accuracy_sweep.cpp`.")
     w("Do not edit the tables by hand: run the study again.")
     w("")
-    w(f"**Run.** {started} UTC, preset `{preset}`, {sw.replicas} replica(s) per silo setting, {machine()}; "
-      f"load average at the start {load}. Costs are CPU seconds of the process (two runs at a time, one per core), "
+    w(f"**Run.** {started}; preset `{preset}`, {sw.replicas} replica(s) per silo setting, {machine()}; "
+      f"load average when the report was written {load}. Costs are CPU seconds of the process (two runs at a time, one per core), "
       "so other work on the machine inflates them less than wall time; the wall times are given beside them.")
     w("")
     w("## The measurements")
@@ -407,6 +425,10 @@ def main():
         print(f"accuracy_vs_time: {failures} run(s) failed; the report is not written", file=sys.stderr)
         return 1
 
+    # When the runs were made: a resumed study reuses earlier runs, so this invocation's clock is not it.
+    times = [os.path.getmtime(os.path.join(runs_dir, key(s, r["replica"]) + ".json")) for s, r in silo_runs]
+    utc = lambda t: datetime.datetime.utcfromtimestamp(t).strftime("%Y-%m-%d %H:%M")
+    started = f"silo runs finished between {utc(min(times))} and {utc(max(times))} UTC, report written {started} UTC"
     sw = sweep(silo_runs, impacts, replicas)
     doc = args.doc or os.path.join(args.out, "accuracy-vs-time.md")
     figures = args.figures or os.path.join(args.out, "figures")
