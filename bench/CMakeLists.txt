@@ -39,7 +39,7 @@ if(TALUS_BUILD_TESTS)
   add_test(NAME bench_memory_smoke COMMAND bench_memory)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
   add_test(NAME accuracy_vs_time_smoke
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_vs_time.py --preset smoke
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_vs_time.py --preset smoke --fresh
                    --binary $<TARGET_FILE:accuracy_sweep> --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy-smoke)
   set_tests_properties(bench_contact_smoke bench_integrator_smoke bench_neighbor_smoke bench_step_smoke
                        bench_memory_smoke accuracy_vs_time_smoke PROPERTIES LABELS bench)

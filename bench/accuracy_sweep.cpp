@@ -208,20 +208,15 @@ void measure_silo(double dt_fraction, double skin, std::uint32_t check_every, in
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     // Fewer than two samples in the window (a run shorter than the window): no rate, printed as null.
     const double flow = n >= 2 ? -(n * stm - st * sm) / (n * stt - st * st) : std::nan("");
-    std::size_t builds = 0, dangerous = 0, missed = 0;
-    if constexpr (requires { sim.neighbor_statistics(); }) {
-        const auto stats = sim.neighbor_statistics();
-        builds = stats.builds;
-        dangerous = stats.dangerous_builds;
-        missed = stats.missed_contacts;
-    }
+    const talus::neighbor_search_statistics stats = sim.neighbor_statistics();
     std::printf("{\"kind\": \"silo\", \"dt_fraction\": %.6g, \"time_step\": %.9g, \"skin\": %.6g, \"check_every\": %u, "
                 "\"replica\": %d, \"discharge\": %.6g, \"steady_from\": %.6g, \"flow_rate\": %s, \"particles\": %zu, "
                 "\"discharged\": %zu, \"steps\": %llu, \"particle_steps\": %.9g, \"cpu_seconds\": %.6g, \"wall_seconds\": %.6g, "
-                "\"builds\": %zu, \"dangerous_builds\": %zu, \"missed_contacts\": %zu}\n",
+                "\"builds\": %llu, \"dangerous_builds\": %llu, \"missed_contacts\": %llu}\n",
                 dt_fraction, dt, skin, check_every, replica, discharge, steady_from, json_number(flow).c_str(), initial,
-                initial - sim.particle_count(), static_cast<unsigned long long>(steps), particle_steps, cpu, wall, builds,
-                dangerous, missed);
+                initial - sim.particle_count(), static_cast<unsigned long long>(steps), particle_steps, cpu, wall,
+                static_cast<unsigned long long>(stats.builds), static_cast<unsigned long long>(stats.dangerous_builds),
+                static_cast<unsigned long long>(stats.missed_contacts));
 }
 
 struct arguments {

@@ -18,6 +18,7 @@ import json
 import math
 import os
 import platform
+import shutil
 import subprocess
 import sys
 
@@ -364,12 +365,15 @@ def main():
     ap.add_argument("--preset", choices=("full", "smoke"), default="full")
     ap.add_argument("--replicas", type=int, default=None)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--fresh", action="store_true", help="discard the runs kept from earlier invocations (not the beds)")
     args = ap.parse_args()
 
     replicas = args.replicas or (4 if args.preset == "full" else 2)
     discharge, steady_from = (0.6, 0.1) if args.preset == "full" else (0.05, 0.02)
     runs_dir = os.path.join(args.out, "runs")
     beds = os.path.join(args.out, "beds")
+    if args.fresh and os.path.isdir(runs_dir):
+        shutil.rmtree(runs_dir)
     os.makedirs(runs_dir, exist_ok=True)
     os.makedirs(beds, exist_ok=True)
     env = dict(os.environ, TALUS_BENCH_BEDS=beds)

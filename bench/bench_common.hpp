@@ -212,9 +212,11 @@ inline bed cached_bed(int dim) {
     return b;
 }
 
-/// The silo scene in any precision (and, for the accuracy sweep, with another law or integrator):
-/// the walls of silo::scene, the spheres of a bed at rest. The tangential springs start
-/// unstretched, in talus and in LIGGGHTS alike.
+/// The silo scene in any precision (and, for the accuracy sweep, with another law or integrator,
+/// the law's own settings, and a Verlet check interval): the walls of silo::scene, the spheres of a
+/// bed at rest. The tangential springs start unstretched, in talus and in LIGGGHTS alike. With
+/// check_every > 1 missed contacts are tolerated and counted (neighbor_statistics), not refused:
+/// the sweep measures what they cost.
 template <int D, class Real, class Law = talus::hertz_mindlin, class Integrator = talus::velocity_verlet>
 class precision_silo {
 public:
@@ -273,13 +275,8 @@ private:
     static typename sim_type::settings make_settings(const silo::config& c, const Law& law, std::uint32_t check_every) {
         auto s = standard_settings<sim_type>(c.skin);
         s.contact_law = law;
-        if constexpr (requires { s.neighbor_search.check_every; }) {
-            s.neighbor_search.check_every = check_every;
-            // The accuracy sweep measures what missed contacts cost, so it lets them happen (and counts them).
-            s.neighbor_search.tolerate_missed_contacts = check_every > 1;
-        } else if (check_every != 1) {
-            throw std::invalid_argument("this build's verlet_list has no check_every");
-        }
+        s.neighbor_search.check_every = check_every;
+        s.neighbor_search.tolerate_missed_contacts = check_every > 1;
         s.particle_material = c.particle;
         s.particle_particle = c.particle_particle;
         const double r_min = (c.diameter.value() - c.diameter_spread.value()) / 2;
