@@ -325,6 +325,22 @@ TEST_CASE("atomic files appear only on commit; an abandoned one leaves nothing")
         CHECK(h5::file::open(target).read<double>("x") == std::vector<double>{1, 2, 3});
     }
 
+    SUBCASE("a bare file name commits in the working directory (whose entry commit fsyncs)") {
+        struct working_directory {
+            fs::path saved = fs::current_path();
+            explicit working_directory(const fs::path& p) { fs::current_path(p); }
+            ~working_directory() { fs::current_path(saved); }
+        } here(dir.path);
+        {
+            h5::atomic_file out("bare.h5");
+            out->write("x", std::vector<double>{4, 5});
+            out.commit();
+            CHECK(out.committed());
+        }
+        CHECK(h5::file::open(dir / "bare.h5").read<double>("x") == std::vector<double>{4, 5});
+        CHECK(dir.entries() == 1);
+    }
+
     SUBCASE("an exception before commit removes the temporary, and no file appears") {
         auto failing_run = [&] {
             h5::atomic_file out(target);

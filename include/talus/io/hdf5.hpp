@@ -15,12 +15,14 @@
 //   bit for bit what was written, and a file of the wrong layout is an error, not a surprise.
 // - Files are written in the HDF5 1.8 format, whose metadata is checksummed: damage is reported
 //   as an io_error instead of being read as wrong shapes or names.
+#include <fcntl.h> // open, for fsync
 #include <hdf5.h>
-#include <unistd.h> // getpid, for temporary file names
+#include <unistd.h> // getpid, for temporary file names; fsync, close
 
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <concepts>
 #include <cstddef>
 #include <cstdint>
@@ -248,6 +250,19 @@ inline std::string shape_text(const std::vector<hsize_t>& dims) {
 /// A name beside `final_path` for writing before an atomic rename: same directory (rename is only
 /// atomic within one file system), tagged with the process id and a per-process counter so that
 /// concurrent writers never share it.
+/// Forces a file's (or a directory's) data to the disk: without it a rename can reach the disk
+/// before the data it names, and a power loss then leaves an empty or partial file at the final path.
+/// Returns an empty string on success, else what failed.
+inline std::string sync_to_disk(const std::filesystem::path& path, bool directory) {
+    const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+    if (fd < 0) return "cannot open " + path.string() + " to fsync it: " + std::generic_category().message(errno);
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    ::close(fd);
+    if (rc != 0) return "fsync of " + path.string() + " failed: " + std::generic_category().message(err);
+    return {};
+}
+
 inline std::filesystem::path temporary_path_for(const std::filesystem::path& final_path) {
     static std::atomic<unsigned> counter{0};
     std::filesystem::path p = final_path;
@@ -945,18 +960,27 @@ public:
     }
     file* operator->() { return &get(); }
 
+    /// Flushes, closes, fsyncs the temporary, renames it onto the final path and fsyncs the
+    /// directory: once commit() returns, the complete file is on disk under its final name.
     void commit() {
         file& f = get();
         f.flush();
         f.close();
         file_.reset();
         std::error_code ec;
+        if (const std::string problem = detail::sync_to_disk(temporary_, false); !problem.empty()) {
+            std::filesystem::remove(temporary_, ec);
+            throw io_error(final_.string(), "", "write", problem);
+        }
         std::filesystem::rename(temporary_, final_, ec);
         if (ec) {
             std::filesystem::remove(temporary_, ec);
             throw io_error(final_.string(), "", "move " + temporary_.string() + " onto it", ec.message());
         }
         committed_ = true;
+        const std::filesystem::path parent = final_.has_parent_path() ? final_.parent_path() : ".";
+        if (const std::string problem = detail::sync_to_disk(parent, true); !problem.empty())
+            throw io_error(final_.string(), "", "make the rename durable", problem);
     }
 
     /// Drops what was written; nothing appears at the final path. Idempotent.
