@@ -27,7 +27,8 @@ target_compile_options(talus_silo_peer PRIVATE -g)
 add_custom_target(talus_bench DEPENDS bench_contact bench_neighbor bench_integrator bench_step bench_memory
                                       accuracy_sweep talus_silo_peer)
 
-# CI runs every benchmark program briefly, so that the suite cannot rot: the smallest sizes, a
+# CI runs each program of the suite briefly (talus_silo_peer, which needs LIGGGHTS, is only built),
+# so that the suite cannot rot: the smallest sizes, a
 # minimal time per benchmark, and the accuracy study's smoke preset (2D only, 0.05 s discharges).
 # These are checks that the programs build and run, not measurements.
 if(TALUS_BUILD_TESTS)
