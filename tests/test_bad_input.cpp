@@ -10,6 +10,7 @@
 
 #include "../examples/silo_obstacle/silo.hpp"
 #include "support/thrown_by.hpp"
+#include "support/bead_settings.hpp"
 #include "talus/talus.hpp"
 
 using namespace talus;
@@ -21,16 +22,6 @@ using sim_t = simulation<dim<3>, double, hertz_mindlin, verlet_list<cell_list>, 
                          boundary_set<plane, slotted_plane, cylinder>, gravity>;
 using sim2_t = simulation<dim<2>, double, hertz_mindlin, brute_force, velocity_verlet,
                           boundary_set<plane, slotted_plane, cylinder>, gravity>;
-
-template <class Sim>
-typename Sim::settings base_settings() {
-    typename Sim::settings s;
-    s.particle_material = {5.0_MPa, 0.22, 2500.0_kg_per_m3};
-    s.particle_particle = {0.9, 0.4};
-    s.time_step = 5.0_us;
-    if constexpr (requires { s.neighbor_search.skin; }) s.neighbor_search.skin = 0.1_mm;
-    return s;
-}
 
 const double not_a_number = std::numeric_limits<double>::quiet_NaN();
 const double inf = std::numeric_limits<double>::infinity();
@@ -54,7 +45,7 @@ units::length_vector<3> at(double x_mm, double y_mm, double z_mm) {
 TEST_CASE("non-finite materials, interactions, time steps, positions and velocities are refused by name") {
     auto settings_with = [](auto change) {
         return [change] {
-            auto s = base_settings<sim_t>();
+            auto s = testing::bead_settings<sim_t>(5.0_us, 0.1_mm);
             change(s);
             sim_t sim(s, gravity{});
         };
@@ -76,7 +67,7 @@ TEST_CASE("non-finite materials, interactions, time steps, positions and velocit
     check_says(thrown_by(settings_with([](sim_t::settings& s) { s.max_rayleigh_fraction = not_a_number; })),
                "max_rayleigh_fraction", "0 < fraction <= 1");
 
-    sim_t sim(base_settings<sim_t>(), gravity{});
+    sim_t sim(testing::bead_settings<sim_t>(5.0_us, 0.1_mm), gravity{});
     check_says(thrown_by([&] { sim.add_sphere({at(not_a_number, 0, 0), 1.0_mm}); }), "sphere.position[0]", "expected finite");
     check_says(thrown_by([&] { sim.add_sphere({at(0, 0, 0), 1.0_mm, {0.0_m_per_s, units::velocity::from_value(inf), 0.0_m_per_s}}); }),
                "sphere.velocity[1]", "expected finite");
@@ -90,7 +81,7 @@ TEST_CASE("non-finite materials, interactions, time steps, positions and velocit
 TEST_CASE("the robustness settings are validated: tolerances > 0 (>= 0 for overlaps), a domain with lower < upper") {
     auto settings_with = [](auto change) {
         return [change] {
-            auto s = base_settings<sim_t>();
+            auto s = testing::bead_settings<sim_t>(5.0_us, 0.1_mm);
             change(s);
             sim_t sim(s, gravity{});
         };
@@ -117,7 +108,7 @@ TEST_CASE("the robustness settings are validated: tolerances > 0 (>= 0 for overl
 
 TEST_CASE("initial overlaps beyond initial_overlap_tolerance (5 % of the smaller radius) are refused before the "
           "first step, naming both particles, the overlap and the tolerance") {
-    sim_t sim(base_settings<sim_t>(), gravity{});
+    sim_t sim(testing::bead_settings<sim_t>(5.0_us, 0.1_mm), gravity{});
     sim.add_sphere({at(0, 0, 5), 1.0_mm});
     sim.add_sphere({at(10, 0, 5), 0.5_mm});
     // 0.1 mm overlap on a 0.5 mm smaller radius: 20 %.
@@ -134,7 +125,7 @@ TEST_CASE("initial overlaps beyond initial_overlap_tolerance (5 % of the smaller
     CHECK_NOTHROW(sim.run_steps(2));
 
     SUBCASE("a raised tolerance allows more") {
-        auto s = base_settings<sim_t>();
+        auto s = testing::bead_settings<sim_t>(5.0_us, 0.1_mm);
         s.initial_overlap_tolerance = 0.25;
         sim_t loose(s, gravity{});
         loose.add_sphere({at(10, 0, 5), 0.5_mm});
@@ -142,7 +133,7 @@ TEST_CASE("initial overlaps beyond initial_overlap_tolerance (5 % of the smaller
         CHECK_NOTHROW(loose.step());
     }
     SUBCASE("many overlaps: the first five are named and the rest counted") {
-        auto s = base_settings<sim_t>();
+        auto s = testing::bead_settings<sim_t>(5.0_us, 0.1_mm);
         sim_t crowded(s, gravity{});
         for (int k = 0; k < 8; ++k) crowded.add_sphere({at(1.5 * k, 0, 5), 1.0_mm});
         const std::string m = thrown_by([&] { crowded.step(); }).what();
@@ -153,7 +144,7 @@ TEST_CASE("initial overlaps beyond initial_overlap_tolerance (5 % of the smaller
 
 TEST_CASE("a sphere added during a run is checked against the others; the run's own overlaps (here 40 % in an "
           "impact) are not placement errors") {
-    sim_t sim(base_settings<sim_t>(), gravity{0.0_m_per_s2});
+    sim_t sim(testing::bead_settings<sim_t>(5.0_us, 0.1_mm), gravity{0.0_m_per_s2});
     sim.add_sphere({at(0, 0, 5), 1.0_mm, {5.0_m_per_s, 0.0_m_per_s, 0.0_m_per_s}});
     sim.add_sphere({at(2.1, 0, 5), 1.0_mm, {-5.0_m_per_s, 0.0_m_per_s, 0.0_m_per_s}});
     double overlap = 0;
@@ -170,7 +161,7 @@ TEST_CASE("a sphere added during a run is checked against the others; the run's 
 }
 
 TEST_CASE("a sphere overlapping a wall beyond the tolerance, or outside the walls, is refused naming the wall") {
-    sim_t sim(base_settings<sim_t>(), gravity{});
+    sim_t sim(testing::bead_settings<sim_t>(5.0_us, 0.1_mm), gravity{});
     sim.add_wall(plane<double, 3>::through(at(0, 0, 0), {0, 0, 1}), material::rigid(), {0.8, 0.3});
     sim.add_wall(cylinder<double, 3>::make(at(0, 0, 10), 2.0_mm, 1), material::rigid(), {0.8, 0.3});
     SUBCASE("0.2 mm into the floor: 20 %") {
@@ -194,7 +185,7 @@ TEST_CASE("a sphere overlapping a wall beyond the tolerance, or outside the wall
 }
 
 TEST_CASE("a disc below a floor over the open outlet is not outside the floor; beside the outlet it is") {
-    sim2_t sim(base_settings<sim2_t>(), gravity{});
+    sim2_t sim(testing::bead_settings<sim2_t>(5.0_us, 0.1_mm), gravity{});
     sim.add_wall(slotted_plane<double, 2>::with_slot(1, 0.0_m, 0, 0.0_m, 5.0_mm, true), material::rigid(), {0.8, 0.3});
     sim.add_sphere({{0.0_m, -3.0_mm}, 0.5_mm});
     CHECK_NOTHROW(sim.step());

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "support/bead_settings.hpp"
 #include "support/scene_types.hpp"
 #include "talus/talus.hpp"
 
@@ -22,15 +23,6 @@ namespace {
 
 template <class Real, int D, class Integrator = velocity_verlet, class Neighbor = brute_force>
 using scene_t = simulation<dim<D>, Real, hertz_mindlin, Neighbor, Integrator, boundary_set<plane>, gravity>;
-
-template <class Sim>
-typename Sim::settings base_settings() {
-    typename Sim::settings s;
-    s.particle_material = {5.0_MPa, 0.22, 2500.0_kg_per_m3};
-    s.particle_particle = {0.9, 0.4};
-    s.time_step = 10.0_us;
-    return s;
-}
 
 template <int D>
 units::length_vector<D> at(double x_mm, double up_mm) {
@@ -79,7 +71,7 @@ TEST_CASE_TEMPLATE("watchdog: NaN and Inf in a position, velocity or angular vel
     constexpr int D = T::dim;
     SUBCASE("an infinite position") {
         using sim_t = scene_t<real, D>;
-        sim_t sim(base_settings<sim_t>(), gravity{});
+        sim_t sim(testing::bead_settings<sim_t>(10.0_us), gravity{});
         populate(sim);
         sim.run_steps(10);
         sim.particles().template get<field::position>()[2][0] = std::numeric_limits<real>::infinity();
@@ -88,7 +80,7 @@ TEST_CASE_TEMPLATE("watchdog: NaN and Inf in a position, velocity or angular vel
     }
     SUBCASE("a zero mass makes the velocity NaN (symplectic Euler: the position is still finite)") {
         using sim_t = scene_t<real, D, symplectic_euler>;
-        sim_t sim(base_settings<sim_t>(), gravity{});
+        sim_t sim(testing::bead_settings<sim_t>(10.0_us), gravity{});
         populate(sim);
         sim.run_steps(3);
         sim.particles().template get<field::mass>()[4] = 0;
@@ -97,7 +89,7 @@ TEST_CASE_TEMPLATE("watchdog: NaN and Inf in a position, velocity or angular vel
     }
     SUBCASE("a zero moment of inertia makes the angular velocity NaN") {
         using sim_t = scene_t<real, D>;
-        sim_t sim(base_settings<sim_t>(), gravity{});
+        sim_t sim(testing::bead_settings<sim_t>(10.0_us), gravity{});
         populate(sim);
         sim.particles().template get<field::inertia>()[1] = 0;
         const std::string m = failure_of([&] { sim.run_steps(5); });
@@ -105,7 +97,7 @@ TEST_CASE_TEMPLATE("watchdog: NaN and Inf in a position, velocity or angular vel
     }
     SUBCASE("a NaN position met by the cell list is reported with the step too") {
         using sim_t = scene_t<real, D, velocity_verlet, cell_list>;
-        sim_t sim(base_settings<sim_t>(), gravity{});
+        sim_t sim(testing::bead_settings<sim_t>(10.0_us), gravity{});
         populate(sim);
         sim.run_steps(2);
         sim.particles().template get<field::position>()[3][D - 1] = std::numeric_limits<real>::quiet_NaN();
@@ -119,7 +111,7 @@ TEST_CASE_TEMPLATE("watchdog: a particle leaving the domain is detected in the f
     using real = typename T::real;
     constexpr int D = T::dim;
     using sim_t = scene_t<real, D>;
-    auto s = base_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us);
     typename sim_t::domain_box box;
     for (int d = 0; d < D; ++d) {
         box.lower[static_cast<std::size_t>(d)] = -10.0_mm;
@@ -152,7 +144,7 @@ TEST_CASE_TEMPLATE("watchdog: with max_step_fraction = 0.5, a sphere too fast fo
                    "is refused; by default (off) it is not",
                    T, d2, d3, f3) {
     using sim_t = scene_t<typename T::real, T::dim>;
-    auto s = base_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us);
     s.max_step_fraction = 0.5;
     sim_t sim(s, gravity{0.0_m_per_s2});
     populate(sim);
@@ -164,7 +156,7 @@ TEST_CASE_TEMPLATE("watchdog: with max_step_fraction = 0.5, a sphere too fast fo
     populate(slower);
     slower.particles().template get<field::velocity>()[0][0] = 24;
     CHECK_NOTHROW(slower.run_steps(3));
-    sim_t unchecked(base_settings<sim_t>(), gravity{0.0_m_per_s2});
+    sim_t unchecked(testing::bead_settings<sim_t>(10.0_us), gravity{0.0_m_per_s2});
     populate(unchecked);
     unchecked.particles().template get<field::velocity>()[0][0] = 26;
     CHECK_NOTHROW(unchecked.run_steps(3));
@@ -175,7 +167,7 @@ TEST_CASE_TEMPLATE("watchdog: with max_step_fraction = 0.5, a sphere too fast fo
 
 TEST_CASE("watchdog: with the watchdog off nothing is checked; without a domain, far but finite positions pass") {
     using sim_t = scene_t<double, 3>;
-    auto s = base_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us);
     s.watchdog = false;
     sim_t off(s, gravity{});
     populate(off);
@@ -183,7 +175,7 @@ TEST_CASE("watchdog: with the watchdog off nothing is checked; without a domain,
     CHECK_NOTHROW(off.run_steps(3));
     CHECK(std::isnan(off.position(0)[0].value()));
 
-    sim_t far(base_settings<sim_t>(), gravity{});
+    sim_t far(testing::bead_settings<sim_t>(10.0_us), gravity{});
     populate(far);
     far.particles().get<field::position>()[0][0] = 1e6;
     far.structure_changed();
@@ -196,7 +188,7 @@ TEST_CASE_TEMPLATE("watchdog: on_failure receives the simulation restored to the
     using real = typename T::real;
     constexpr int D = T::dim;
     using sim_t = scene_t<real, D>;
-    auto s = base_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us);
     typename sim_t::state handed;
     std::string handed_message;
     int calls = 0;
@@ -263,7 +255,7 @@ Sim crowd(std::size_t count, typename Sim::settings s) {
 void measure_overhead(std::size_t count, int rounds) {
     using sim_t = simulation<dim<3>, double, hertz_mindlin, verlet_list<cell_list>, velocity_verlet,
                              boundary_set<plane>, gravity>;
-    auto s = base_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us);
     s.neighbor_search.skin = 0.1_mm;
     auto make = [&](auto change) {
         auto t = s;

@@ -9,7 +9,8 @@ import sys
 import time
 
 
-def talus_output(path):
+def key_values(path):
+    """The `key = value` lines of a file (talus_silo_peer's output, its info, a .rusage file); numbers as floats."""
     out = {}
     with open(path) as f:
         for line in f:
@@ -19,6 +20,11 @@ def talus_output(path):
                     out[k] = float(v)
                 except ValueError:
                     out[k] = v
+    return out
+
+
+def talus_output(path):
+    out = key_values(path)
     out["mass_log"] = read_mass(path + ".mass")
     return out
 
@@ -102,7 +108,7 @@ def liggghts_version():
 def main():
     work = sys.argv[1]
     modes = sys.argv[2:] or ["concurrent", "sequential"]
-    info = talus_output_info(os.path.join(work, "info3d.txt"))
+    info = key_values(os.path.join(work, "info3d.txt"))
     dt, t_from = info["time_step"], info["steady_from"]
     print(f"# talus vs LIGGGHTS, quasi-2D silo (3D), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
     print(f"# machine: {cpu_name()}, {os.cpu_count()} cores (shared, noisy); {platform.platform()}")
@@ -123,7 +129,7 @@ def main():
             continue
         t = talus_output(tpath)
         lg = liggghts_output(lpath, dt)
-        ru = talus_output_info(lpath + ".rusage") if os.path.exists(lpath + ".rusage") else None
+        ru = key_values(lpath + ".rusage") if os.path.exists(lpath + ".rusage") else None
         cpu_share = ru["cpu_seconds"] / ru["wall_seconds"] if ru else float("nan")
         for phase in ("settled", "discharge"):
             tr = t[f"{phase}_particle_steps"] / t[f"{phase}_seconds"]
@@ -155,19 +161,6 @@ def main():
         keys = sorted(set(lg["settled"]["shares"]) | set(lg["discharge"]["shares"]))
         for k in keys:
             print(f"  {k:<7} {lg['settled']['shares'].get(k, 0):6.1f} | {lg['discharge']['shares'].get(k, 0):6.1f}")
-
-
-def talus_output_info(path):
-    out = {}
-    with open(path) as f:
-        for line in f:
-            if " = " in line:
-                k, v = line.strip().split(" = ", 1)
-                try:
-                    out[k] = float(v)
-                except ValueError:
-                    out[k] = v
-    return out
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@
 
 #include "support/scratch_dir.hpp"
 #include "talus/io/checkpoint.hpp"
+#include "support/bead_settings.hpp"
 #include "talus/talus.hpp"
 
 using namespace talus;
@@ -38,16 +39,6 @@ using scene_t = simulation<dim<D>, Real, Law, verlet_list<cell_list>, velocity_v
                            gravity>;
 
 units::length mm(double v) { return units::length::from_value(v * 1e-3); }
-
-template <class Sim>
-typename Sim::settings scene_settings() {
-    typename Sim::settings s;
-    s.particle_material = {5.0_MPa, 0.22, 2500.0_kg_per_m3};
-    s.particle_particle = {0.9, 0.4};
-    s.time_step = 10.0_us;
-    s.neighbor_search.skin = 0.2_mm;
-    return s;
-}
 
 /// A frictional bed falling into a box onto a cylinder, with walls and gravity: contacts form,
 /// slide and break, and the Verlet list is rebuilt many times.
@@ -75,7 +66,7 @@ void add_walls(Sim& sim) {
 template <class Sim>
 Sim make_scene(std::uint64_t seed = 7) {
     constexpr int D = Sim::dimension;
-    Sim sim(scene_settings<Sim>(), gravity{});
+    Sim sim(testing::bead_settings<Sim>(10.0_us, 0.2_mm), gravity{});
     add_walls(sim);
     std::mt19937_64 rng(seed);
     insertion_box<D> box;
@@ -179,7 +170,7 @@ TEST_CASE_TEMPLATE("a run restarted from a checkpoint is bit-identical to the un
     original.run_steps(after);
     const std::uint64_t rng_next = rng();
 
-    sim_t restarted(scene_settings<sim_t>(), gravity{});
+    sim_t restarted(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
     add_walls(restarted);
     const checkpoint::extras restored = checkpoint::read(file, restarted);
     CHECK(restarted.step_count() == before);
@@ -197,7 +188,7 @@ TEST_CASE_TEMPLATE("a run restarted from a checkpoint is bit-identical to the un
     check_identical(original, restarted);
 
     SUBCASE("the comparison sees a 1e-15 m displacement of one particle") {
-        sim_t nudged(scene_settings<sim_t>(), gravity{});
+        sim_t nudged(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
         add_walls(nudged);
         checkpoint::read(file, nudged);
         // A particle in contact, moved by 1e-15 m (some thousand ulps, and 1e-12 of its radius).
@@ -234,7 +225,7 @@ TEST_CASE("checkpoint extras: a generator, a mass_flow_log, a binned_profile and
     x.set_text("note", "a\0b text"); // stops at the NUL: a C string
     checkpoint::write(dir / "x.h5", sim, x);
 
-    sim_t back(scene_settings<sim_t>(), gravity{});
+    sim_t back(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
     add_walls(back);
     const auto y = checkpoint::read(dir / "x.h5", back);
     std::mt19937_64 rng2;
@@ -281,13 +272,13 @@ TEST_CASE("a checkpoint read into a different scene gives an io_error naming the
         expect(other, "dimension 3");
     }
     SUBCASE("float") {
-        scene_t<float, 3> other(scene_settings<scene_t<float, 3>>(), gravity{});
+        scene_t<float, 3> other(testing::bead_settings<scene_t<float, 3>>(10.0_us, 0.2_mm), gravity{});
         add_walls(other);
         expect(other, "float64");
     }
     SUBCASE("another contact law") {
         using lin = scene_t<double, 3, linear_spring_dashpot>;
-        typename lin::settings s = scene_settings<lin>();
+        typename lin::settings s = testing::bead_settings<lin>(10.0_us, 0.2_mm);
         s.contact_law.normal.stiffness = 1e3_N_per_m;
         lin other(s, gravity{});
         add_walls(other);
@@ -295,16 +286,16 @@ TEST_CASE("a checkpoint read into a different scene gives an io_error naming the
     }
     SUBCASE("a frictionless law: other fields") {
         using hz = scene_t<double, 3, hertz>;
-        hz other(scene_settings<hz>(), gravity{});
+        hz other(testing::bead_settings<hz>(10.0_us, 0.2_mm), gravity{});
         add_walls(other);
         expect(other, "contact law");
     }
     SUBCASE("fewer walls") {
-        sim3 other(scene_settings<sim3>(), gravity{});
+        sim3 other(testing::bead_settings<sim3>(10.0_us, 0.2_mm), gravity{});
         expect(other, "walls");
     }
     SUBCASE("another time step") {
-        auto s = scene_settings<sim3>();
+        auto s = testing::bead_settings<sim3>(10.0_us, 0.2_mm);
         s.time_step = 5.0_us;
         sim3 other(s, gravity{});
         add_walls(other);
@@ -316,7 +307,7 @@ TEST_CASE("a checkpoint read into a different scene gives an io_error naming the
             f->write("x", std::vector<double>{1, 2});
             f.commit();
         }
-        sim3 other(scene_settings<sim3>(), gravity{});
+        sim3 other(testing::bead_settings<sim3>(10.0_us, 0.2_mm), gravity{});
         add_walls(other);
         CHECK_THROWS_WITH_AS(checkpoint::read(dir / "other.h5", other), doctest::Contains("not a talus checkpoint"),
                              io_error);
@@ -337,7 +328,7 @@ TEST_CASE("a truncated checkpoint gives an io_error at every one of 97 lengths, 
     std::size_t rejected = 0;
     for (const std::size_t n : lengths) {
         write_bytes(dir / "cut.h5", bytes, n);
-        sim_t target(scene_settings<sim_t>(), gravity{});
+        sim_t target(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
         add_walls(target);
         try {
             checkpoint::read(dir / "cut.h5", target);
@@ -365,7 +356,7 @@ TEST_CASE("a checkpoint with one corrupted byte (at 400 places) gives an io_erro
         const std::size_t at = trial < 200 ? bytes.size() * static_cast<std::size_t>(trial) / 200 : rng() % bytes.size();
         bad[at] = static_cast<char>(bad[at] ^ static_cast<char>(1 + rng() % 255));
         write_bytes(dir / "bad.h5", bad, bad.size());
-        sim_t target(scene_settings<sim_t>(), gravity{});
+        sim_t target(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
         add_walls(target);
         try {
             checkpoint::read(dir / "bad.h5", target);
@@ -436,7 +427,7 @@ TEST_CASE("a process killed with SIGKILL while writing checkpoints leaves the la
                 fs::remove(e.path());
             }
 
-        sim_t resumed(scene_settings<sim_t>(), gravity{});
+        sim_t resumed(testing::bead_settings<sim_t>(10.0_us, 0.2_mm), gravity{});
         add_walls(resumed);
         REQUIRE_NOTHROW(checkpoint::read(file, resumed));
         const std::uint64_t at = resumed.step_count();
@@ -457,7 +448,7 @@ TEST_CASE("on_failure writes the last good state as a checkpoint, which loads an
           "failing step") {
     scratch_dir dir;
     using sim_t = scene_t<double, 3>;
-    auto s = scene_settings<sim_t>();
+    auto s = testing::bead_settings<sim_t>(10.0_us, 0.2_mm);
     s.domain = sim_t::domain_box{{mm(-5), mm(-5), mm(0)}, {mm(5), mm(5), mm(30)}};
     const fs::path file = dir / "last_good.h5";
     std::uint64_t handed_step = 0;
