@@ -24,7 +24,11 @@ target_include_directories(talus INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(talus INTERFACE Eigen3::Eigen Boost::headers)
+# Bit-identical results for any thread count rest on each sum being the same additions in the
+# same order; a fused multiply-add chosen differently in two code paths would break that.
+target_compile_options(talus INTERFACE $<$<COMPILE_LANG_AND_ID:CXX,GNU,Clang>:-ffp-contract=off>)
 include(cmake/talus_io.cmake)
+include(cmake/talus_openmp.cmake)
 
 install(TARGETS talus EXPORT talusTargets)
 install(DIRECTORY include/talus DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -9,6 +9,7 @@ foreach(name IN ITEMS bench_contact bench_neighbor bench_integrator bench_step)
   add_executable(${name} ${name}.cpp)
   target_include_directories(${name} PRIVATE ${talus_bench_includes})
   target_link_libraries(${name} PRIVATE talus::talus talus_warnings benchmark::benchmark)
+  talus_link_threads(${name})
 endforeach()
 
 # Plain programs: they print tables rather than timings.
@@ -16,11 +17,13 @@ foreach(name IN ITEMS bench_memory accuracy_sweep)
   add_executable(${name} ${name}.cpp)
   target_include_directories(${name} PRIVATE ${talus_bench_includes})
   target_link_libraries(${name} PRIVATE talus::talus talus_warnings)
+  talus_link_threads(${name})
 endforeach()
 
 add_executable(talus_silo_peer peers/talus_silo_peer.cpp)
 target_include_directories(talus_silo_peer PRIVATE ${talus_bench_includes})
 target_link_libraries(talus_silo_peer PRIVATE talus::talus talus_warnings)
+talus_link_threads(talus_silo_peer)
 # Debug information only (the code is the same -O3 code): perf report can then name inlined functions.
 target_compile_options(talus_silo_peer PRIVATE -g)
 

@@ -172,9 +172,10 @@ void measure_silo(double dt_fraction, double skin, std::uint32_t check_every, in
     c.skin = units::length::from_value(skin);
     bench::precision_silo<D, Real, Law, Integrator> s(b, c, make_law<Law>(c.particle_particle.restitution), check_every);
     auto& sim = s.simulation();
-    const auto& x = sim.particles().template get<talus::field::position>();
-    const auto& m = sim.particles().template get<talus::field::mass>();
     auto mass_inside = [&] {
+        // Views are taken afresh: removal changes the particle count, and a view is of one moment.
+        const auto x = sim.particles().template get<talus::field::position>();
+        const auto m = sim.particles().template get<talus::field::mass>();
         double total = 0;
         for (std::size_t i = 0; i < x.size(); ++i)
             if (x[i][D - 1] > 0) total += static_cast<double>(m[i]);

@@ -11,8 +11,9 @@ namespace {
 
 template <class Integrator, class Real, int D, bool Rotating>
 void integrator_step(benchmark::State& state) {
-    using fields = typename Integrator::template fields<Rotating>;
-    talus::particle_store<Real, D, fields> s;
+    using before = typename Integrator::template pre_force_access<Rotating>;
+    using after = typename Integrator::template post_force_access<Rotating>;
+    talus::particle_store<Real, D, talus::fields_of<before, after>> s;
     const auto n = static_cast<std::size_t>(state.range(0));
     std::mt19937_64 rng(5);
     for (std::size_t i = 0; i < n; ++i) {
@@ -27,8 +28,8 @@ void integrator_step(benchmark::State& state) {
     }
     const Real dt = static_cast<Real>(1.5e-5);
     for (auto _ : state) {
-        Integrator::pre_force(s, dt);
-        Integrator::post_force(s, dt);
+        Integrator::pre_force(talus::view_of<before>(s), dt, talus::execution{});
+        Integrator::post_force(talus::view_of<after>(s), dt, talus::execution{});
         benchmark::ClobberMemory();
     }
     state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * static_cast<std::int64_t>(n));

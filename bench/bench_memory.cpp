@@ -84,10 +84,14 @@ void report(const char* name, const Sim& sim, std::size_t before, bool reserve) 
         const auto& pairs = sim.pairs();
         const double list = static_cast<double>((pairs.neighbors.capacity() + pairs.offsets.capacity()) * sizeof(std::uint32_t)) / N;
         double pair_history = 0, wall_history = 0;
+        const auto& st = sim.run_state();
+        // The wall contacts: a candidate list (one row per particle, one entry per wall within the
+        // skin) and, with history, one entry per candidate.
+        wall_history = static_cast<double>((st.wall_contacts.neighbors.capacity() + st.wall_contacts.offsets.capacity()) *
+                                           sizeof(std::uint32_t)) / N;
         if constexpr (sim_type::has_history) {
-            pair_history = static_cast<double>(sim.history().values().capacity() * sizeof(typename sim_type::history_type)) / N;
-            // One entry per wall for every particle, touching or not (simulation.hpp: wall_history_).
-            wall_history = static_cast<double>(sim.walls().size() * sizeof(typename sim_type::history_type));
+            pair_history = static_cast<double>(st.pair_history.capacity() * sizeof(typename sim_type::history_type)) / N;
+            wall_history += static_cast<double>(st.wall_history.capacity() * sizeof(typename sim_type::history_type)) / N;
         }
         std::printf("%-34s %7zu %7s %7.1f %9.1f %9.1f %9.1f %7.1f %7.1f %7.2f %5zu\n", name, sim.particle_count(),
                     reserve ? "yes" : "no", fields, list, pair_history, wall_history,
@@ -101,7 +105,7 @@ void report(const char* name, const Sim& sim, std::size_t before, bool reserve) 
 int main() {
     std::printf("Bytes per particle (measured heap; N spheres of the dense lattice, 3 steps)\n");
     std::printf("%-34s %7s %7s %7s %9s %9s %9s %7s %7s %7s %5s\n", "scene", "N", "reserve", "fields", "pair list",
-                "pair hist", "wall hist", "rest", "total", "pairs/N", "walls");
+                "pair hist", "wall cont", "rest", "total", "pairs/N", "walls");
     for (bool reserve : {false, true}) {
         measure<3, double, talus::hertz_mindlin>("3D double Hertz-Mindlin (friction)", 100000, reserve);
         measure<2, double, talus::hertz>("2D double Hertz (frictionless)", 100000, reserve);
@@ -121,7 +125,7 @@ int main() {
         }
     }
     std::printf("fields: particle_store::bytes_per_particle(); pair list: offsets + neighbours of the list in use;\n"
-                "pair hist: one tangential spring per listed pair; wall hist: one per wall for every particle;\n"
+                "pair hist: one tangential spring per listed pair; wall cont: the wall candidates and their springs;\n"
                 "rest: the search's own arrays (Verlet reference positions, cells), the spare pair list kept\n"
                 "for the next rebuild, and vector capacity beyond size. reserve: particles().reserve(N) first.\n");
     return 0;

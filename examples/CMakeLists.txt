@@ -5,6 +5,7 @@ foreach(dir IN LISTS talus_example_dirs)
     get_filename_component(name ${dir} NAME)
     add_executable(${name} ${dir}/main.cpp)
     target_link_libraries(${name} PRIVATE talus::talus talus_warnings)
+    talus_link_threads(${name})
     add_test(NAME example_${name} COMMAND ${name})
   endif()
 endforeach()
@@ -13,9 +14,11 @@ endforeach()
 if(TARGET talus::io)
   add_executable(silo_obstacle silo_obstacle/main.cpp)
   target_link_libraries(silo_obstacle PRIVATE talus::io talus_warnings)
+  talus_link_threads(silo_obstacle)
   # Bad command lines exit non-zero with a message naming the option, and leave no output file.
   foreach(bad IN ITEMS "--outlet;12.5" "--outlet;12.5kg" "--outlet;200mm" "--duration;-1s" "--dim;4"
-                       "--obstacle-gap;0mm;--obstacle-diameter;40mm" "--frobnicate")
+                       "--obstacle-gap;0mm;--obstacle-diameter;40mm" "--frobnicate"
+                       "--threads;0" "--threads;-2" "--threads;two" "--threads;1.5")
     string(MAKE_C_IDENTIFIER "${bad}" id)
     add_test(NAME silo_cli_rejects_${id}
              COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:silo_obstacle> "-DARGS=${bad}"

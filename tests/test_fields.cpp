@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "talus/talus.hpp"
+#include "support/bead_settings.hpp"
 
 using namespace talus;
 using namespace talus::literals;
@@ -60,29 +61,32 @@ static_assert(std::is_empty_v<hertz::history_type<float, 2>>);
 static_assert(std::is_empty_v<linear_frictionless::history_type<double, 3>>);
 static_assert(std::is_same_v<frictionless_3d::history_type, no_history>);
 static_assert(!frictionless_3d::has_history && frictional_3d::has_history);
-static_assert(std::is_empty_v<pair_history<no_history>>);
-static_assert(std::is_empty_v<contact_kernel<hertz, double, 3>::wall_history_table>);
-static_assert(!std::is_empty_v<pair_history<vec<double, 3>>>);
 static_assert(std::is_same_v<hertz_mindlin::history_type<double, 3>, vec<double, 3>>);
 
 namespace {
-// sizeof is never 0 in C++, so "occupies nothing" is shown by packing the table next to an int.
-struct int_with_empty_history {
-    [[no_unique_address]] pair_history<no_history> table;
-    int payload;
-};
-struct int_with_empty_wall_history {
-    [[no_unique_address]] contact_kernel<hertz, double, 3>::wall_history_table table;
-    int payload;
-};
+// sizeof is never 0 in C++, so "occupies nothing" is shown by packing a member next to an int.
 struct int_with_no_body_forces {
     [[no_unique_address]] std::tuple<> forces;
     int payload;
 };
 } // namespace
-static_assert(sizeof(int_with_empty_history) == sizeof(int));
-static_assert(sizeof(int_with_empty_wall_history) == sizeof(int));
 static_assert(sizeof(int_with_no_body_forces) == sizeof(int));
+// A frictionless pair's contribution to the threaded gather holds the force and nothing for torque.
+static_assert(sizeof(contact_kernel<hertz, double, 3>::pair_contribution) ==
+              sizeof(contact_kernel<hertz_mindlin, double, 3>::pair_contribution) - 2 * sizeof(vec<double, 3>));
+
+TEST_CASE("history: a frictionless scene's pair and wall histories stay empty while it runs") {
+    frictionless_3d sim(testing::bead_settings<frictionless_3d>(10.0_us, 0.2_mm));
+    sim.add_wall(plane<double, 3>::through({0.0_m, 0.0_m, 0.0_m}, {0, 0, 1}), material::rigid(), {0.8, 0.0});
+    sim.add_sphere({{0.0_m, 0.0_m, 0.99_mm}, 1.0_mm});
+    sim.add_sphere({{1.98_mm, 0.0_m, 0.99_mm}, 1.0_mm});
+    sim.run_steps(20);
+    CHECK(sim.pairs().size() == 1);
+    CHECK(sim.run_state().wall_contacts.size() == 2);
+    CHECK(sim.run_state().pair_history.empty());
+    CHECK(sim.run_state().wall_history.empty());
+    CHECK(sim.history().empty());
+}
 
 // A law's params for a frictionless tangential part add nothing either.
 static_assert(sizeof(hertz::params<double>) == sizeof(hertz_normal::params<double>));
@@ -130,7 +134,9 @@ TEST_CASE_TEMPLATE_DEFINE("integrators run on a store holding only their fields"
         using integrator_t = decltype(tag);
         constexpr bool rotating = decltype(rotating_tag)::value;
         constexpr int D = 3;
-        using store_t = particle_store<Real, D, typename integrator_t::template fields<rotating>>;
+        using before = typename integrator_t::template pre_force_access<rotating>;
+        using after = typename integrator_t::template post_force_access<rotating>;
+        using store_t = particle_store<Real, D, fields_of<before, after>>;
         static_assert(store_t::template has<field::angular_velocity> == rotating);
         static_assert(!store_t::template has<field::radius>);
         static_assert(!store_t::template has<field::id>);
@@ -144,8 +150,8 @@ TEST_CASE_TEMPLATE_DEFINE("integrators run on a store holding only their fields"
             s.template get<field::torque>()[i] = vec<Real, D>(0, 0, 1);
         }
         const Real dt = Real(0.25);
-        integrator_t::pre_force(s, dt);
-        integrator_t::post_force(s, dt);
+        integrator_t::pre_force(view_of<before>(s), dt, execution{});
+        integrator_t::post_force(view_of<after>(s), dt, execution{});
         // Whatever the split, one step with a constant force gives v = v0 + dt F/m.
         CHECK(s.template get<field::velocity>()[i][1] == doctest::Approx(0.5));
         CHECK(s.template get<field::position>()[i][0] == doctest::Approx(0.25));
@@ -159,13 +165,13 @@ TEST_CASE_TEMPLATE_DEFINE("integrators run on a store holding only their fields"
 TEST_CASE_TEMPLATE_INVOKE(integrators_minimal_store, float, double);
 
 TEST_CASE_TEMPLATE_DEFINE("gravity runs on a store holding only force and mass", Real, gravity_minimal_store) {
-    using store_t = particle_store<Real, 2, gravity::fields>;
+    using store_t = particle_store<Real, 2, gravity::access::fields>;
     static_assert(store_t::fields::size == 2);
     store_t s;
     s.push_back_zero();
     s.template get<field::mass>()[0] = Real(3);
     const gravity g{9.81_m_per_s2};
-    g.apply(s, g.template prepare<Real, 2>());
+    g.apply(view_of<gravity::access>(s), g.template prepare<Real, 2>(), execution{});
     CHECK(s.template get<field::force>()[0][0] == Real(0));
     CHECK(s.template get<field::force>()[0][1] == doctest::Approx(-3 * 9.81));
 }
@@ -196,13 +202,16 @@ void run_contact_kernel_on_minimal_store(const Law& law = {}) {
     const material m{5.0_MPa, 0.25, 2500.0_kg_per_m3};
     const auto params = law.template pair_params<Real>(m, m, {0.9, 0.5});
     pair_list pairs;
-    brute_force::engine<Real, D>::build_with_skin(s.template get<field::position>(), s.template get<field::radius>(),
-                                                  Real(0), pairs);
+    brute_force::engine<Real, D>::build_with_skin(std::as_const(s).template get<field::position>(),
+                                                  std::as_const(s).template get<field::radius>(), Real(0), pairs,
+                                                  execution{});
     REQUIRE(pairs.size() == 1);
-    pair_history<typename kernel::history_type> history;
-    history.remap(pair_list{}, pairs);
-    kernel::pair_forces(s, pairs, history, params, Real(1e-6));
-    const auto& f = s.template get<field::force>();
+    using history_t = typename kernel::history_type;
+    std::vector<history_t> history(kernel::has_history ? pairs.size() : 0, zero_value<history_t>());
+    typename kernel::pair_scratch scratch;
+    const auto view = view_of<typename kernel::access>(s);
+    kernel::pair_forces(view, pairs, std::span<history_t>(history), params, Real(1e-6), execution{}, scratch, 1);
+    const auto f = s.template get<field::force>();
     CHECK(f[0][0] < Real(0));
     CHECK((f[0] + f[1]).norm() == Real(0)); // action = reaction, exactly
 
@@ -214,14 +223,18 @@ void run_contact_kernel_on_minimal_store(const Law& law = {}) {
     origin[D - 1] = 0.05_mm; // 0.05 mm overlap with both spheres (their centres are 1 mm up)
     walls.add(plane<Real, D>::through(origin, up));
     std::vector<typename kernel::params_type> wall_params{params};
-    typename kernel::wall_history_table wall_history{};
-    if constexpr (kernel::has_history)
-        wall_history.assign(1, std::vector<typename kernel::history_type>(2, zero_value<typename kernel::history_type>()));
+    pair_list wall_list;
+    std::vector<std::vector<std::uint32_t>> rows;
+    kernel::list_walls(std::as_const(s).template get<field::position>(), std::as_const(s).template get<field::radius>(),
+                       walls, Real(0), wall_list, execution{}, rows);
+    REQUIRE(wall_list.size() == 2); // the floor touches both spheres
+    std::vector<history_t> wall_history(kernel::has_history ? wall_list.size() : 0, zero_value<history_t>());
     const Real before = f[0][D - 1];
-    kernel::wall_forces(s, walls, wall_params, wall_history, Real(1e-6));
+    kernel::wall_forces(view, walls, wall_list, std::span<history_t>(wall_history), wall_params, Real(1e-6), execution{});
     CHECK(f[0][D - 1] > before);
     if constexpr (Law::needs_rotation) CHECK(squared_norm(s.template get<field::torque>()[0]) > Real(0));
-    const double e = kernel::elastic_energy(s, pairs, history, params, walls, wall_params, wall_history);
+    const double e = observe::elastic_energy<Law>(s, pairs, std::span<const history_t>(history), params, walls,
+                                                  wall_params, wall_list, std::span<const history_t>(wall_history));
     CHECK(e > 0);
 }
 } // namespace

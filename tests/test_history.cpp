@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numbers>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "talus/talus.hpp"
@@ -13,9 +14,24 @@
 using namespace talus;
 using namespace talus::literals;
 
-// ---- pair_history::remap ------------------------------------------------------------------------
+// ---- remap_history ------------------------------------------------------------------------------
 
 namespace {
+
+/// A history table with its list, remapped as the pipeline does (core/pair_history.hpp).
+template <class H>
+struct table {
+    std::vector<H> values_;
+    std::vector<H> spare;
+    execution ex{};
+    void remap(const pair_list& before, const pair_list& after, const index_map& map = {},
+               row_entries entries = row_entries::particles) {
+        remap_history(values_, before, after, map, entries, ex, spare);
+    }
+    H& operator[](std::size_t k) { return values_[k]; }
+    std::size_t size() const { return values_.size(); }
+    const std::vector<H>& values() const { return values_; }
+};
 
 pair_list make_list(const std::vector<std::vector<std::uint32_t>>& rows) {
     pair_list p;
@@ -30,7 +46,7 @@ pair_list make_list(const std::vector<std::vector<std::uint32_t>>& rows) {
 /// A value that names its pair, so a misplaced entry is recognisable.
 double tag(std::uint32_t i, std::uint32_t j) { return 1000.0 * i + j + 0.5; }
 
-void fill_tags(pair_history<double>& h, const pair_list& p) {
+void fill_tags(table<double>& h, const pair_list& p) {
     for (std::size_t i = 0; i < p.particle_count(); ++i)
         for (std::uint32_t k = p.offsets[i]; k < p.offsets[i + 1]; ++k)
             h[k] = tag(static_cast<std::uint32_t>(i), p.neighbors[k]);
@@ -47,7 +63,7 @@ std::optional<std::size_t> slot(const pair_list& p, std::size_t i, std::size_t j
 } // namespace
 
 TEST_CASE("remap: a fresh table is all zeros, sized to the new list") {
-    pair_history<double> h;
+    table<double> h;
     const pair_list a = make_list({{1, 2}, {2}, {}});
     h.remap(pair_list{}, a);
     REQUIRE(h.size() == 3);
@@ -55,7 +71,7 @@ TEST_CASE("remap: a fresh table is all zeros, sized to the new list") {
 }
 
 TEST_CASE("remap: surviving pairs keep their values, new pairs start at zero, dropped pairs vanish") {
-    pair_history<double> h;
+    table<double> h;
     const pair_list before = make_list({{1, 3, 4}, {2, 4}, {3}, {}, {}});
     h.remap(pair_list{}, before);
     fill_tags(h, before);
@@ -73,7 +89,7 @@ TEST_CASE("remap: surviving pairs keep their values, new pairs start at zero, dr
 }
 
 TEST_CASE("remap: an identical list is the identity; an emptied list empties the table") {
-    pair_history<vec<double, 3>> h;
+    table<vec<double, 3>> h;
     const pair_list p = make_list({{1, 2}, {2}, {}});
     h.remap(pair_list{}, p);
     for (std::size_t k = 0; k < h.size(); ++k) h[k] = vec<double, 3>(double(k), 2.0 * double(k), -1.0);
@@ -85,7 +101,7 @@ TEST_CASE("remap: an identical list is the identity; an emptied list empties the
 }
 
 TEST_CASE("remap: particles added at the end keep the old pairs' values") {
-    pair_history<double> h;
+    table<double> h;
     const pair_list before = make_list({{1}, {2}, {}});
     h.remap(pair_list{}, before);
     fill_tags(h, before);
@@ -100,7 +116,7 @@ TEST_CASE("remap: particles added at the end keep the old pairs' values") {
 
 TEST_CASE("remap with index_map: removing particles renumbers the survivors' pairs") {
     // Six particles; remove 0 and 3. Survivors 1, 2, 4, 5 become 0, 1, 2, 3.
-    pair_history<double> h;
+    table<double> h;
     const pair_list before = make_list({{1, 3, 5}, {2, 3, 5}, {4}, {4, 5}, {5}, {}});
     h.remap(pair_list{}, before);
     fill_tags(h, before);
@@ -117,12 +133,54 @@ TEST_CASE("remap with index_map: removing particles renumbers the survivors' pai
     CHECK(h[*slot(after, 0, 2)] == 0.0);
 }
 
-TEST_CASE("remap: the empty history table does nothing and holds nothing") {
-    pair_history<no_history> h;
-    const pair_list p = make_list({{1}, {}});
-    h.remap(pair_list{}, p);
-    h.remap(p, p, {0, 1});
-    static_assert(std::is_empty_v<decltype(h)>);
+TEST_CASE("remap of wall contacts: rows are renumbered, the wall ids in them are not") {
+    // Four particles, walls 0..2; particle 1 is removed. Rows hold wall ids.
+    table<double> h;
+    const pair_list before = make_list({{0, 2}, {1}, {2}, {0, 1}});
+    h.remap(pair_list{}, before, {}, row_entries::walls);
+    fill_tags(h, before);
+    const std::vector<std::uint32_t> map{0, removed_index, 1, 2};
+    // Old particle 3 keeps wall 1 and leaves wall 0; old particle 2 gains wall 0.
+    const pair_list after = make_list({{0, 2}, {0, 2}, {1}});
+    h.remap(before, after, map, row_entries::walls);
+    CHECK(h[*slot(after, 0, 0)] == tag(0, 0));
+    CHECK(h[after.offsets[0] + 1] == tag(0, 2));
+    CHECK(h[after.offsets[1]] == 0.0);       // old 2 with wall 0: new
+    CHECK(h[after.offsets[1] + 1] == tag(2, 2));
+    CHECK(h[after.offsets[2]] == tag(3, 1)); // old 3 with wall 1
+}
+
+TEST_CASE("remap on several threads gives the single-thread table") {
+    // A large random list, remapped with particles removed, on 1 and on 3 threads.
+    std::vector<std::vector<std::uint32_t>> rows(3000);
+    std::uint64_t seed = 12345;
+    auto next = [&] { return seed = seed * 6364136223846793005ull + 1442695040888963407ull; };
+    for (std::uint32_t i = 0; i < rows.size(); ++i)
+        for (std::uint32_t j = i + 1; j < rows.size() && rows[i].size() < 6; j += 1 + static_cast<std::uint32_t>(next() >> 61))
+            rows[i].push_back(j);
+    const pair_list before = make_list(rows);
+    std::vector<std::uint32_t> map(rows.size());
+    std::uint32_t kept = 0;
+    for (std::size_t i = 0; i < map.size(); ++i) map[i] = (next() >> 62) == 0 ? removed_index : kept++;
+    std::vector<std::vector<std::uint32_t>> new_rows(kept);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (map[i] == removed_index) continue;
+        for (const std::uint32_t j : rows[i])
+            if (map[j] != removed_index && (next() >> 63) == 0) new_rows[map[i]].push_back(map[j]);
+    }
+    const pair_list after = make_list(new_rows);
+    table<double> one, three;
+    one.remap(pair_list{}, before);
+    fill_tags(one, before);
+    three.values_ = one.values_;
+    three.ex.threads = 3;
+    three.ex.min_parallel_items = 1;
+    one.remap(before, after, map);
+    three.remap(before, after, map);
+    CHECK(one.values() == three.values());
+    std::size_t carried = 0;
+    for (double v : one.values()) carried += v != 0.0;
+    CHECK(carried > 100);
 }
 
 // ---- through a running simulation ---------------------------------------------------------------
@@ -205,7 +263,10 @@ struct snapshot {
 
 template <class Sim>
 snapshot<Sim::dimension> take(const Sim& sim, std::size_t first) {
-    return {sim.particles().template get<field::position>(), sim.particles().template get<field::angular_velocity>(),
+    const auto x = sim.particles().template get<field::position>();
+    const auto w = sim.particles().template get<field::angular_velocity>();
+    return {{x.begin(), x.end()},
+            {w.begin(), w.end()},
             {spring(sim, first, first + 1), spring(sim, first, first + 2), spring(sim, first + 1, first + 2)}};
 }
 
@@ -273,7 +334,8 @@ TEST_CASE_TEMPLATE_DEFINE("tangential springs survive rebuilds: tiny-skin Verlet
         const int steps = 10000;
         int differing = 0, rebuilding_steps = 0, big_rebuilds = 0;
         double max_spring = 0, max_use = 0;
-        std::vector<vec<double, D>> previous = tiny.particles().template get<field::position>();
+        const auto start = tiny.particles().template get<field::position>();
+        std::vector<vec<double, D>> previous(start.begin(), start.end());
         std::vector<vec<double, D>> big_reference = previous;
         for (int k = 0; k < steps; ++k) {
             big.step();
@@ -289,13 +351,13 @@ TEST_CASE_TEMPLATE_DEFINE("tangential springs survive rebuilds: tiny-skin Verlet
             double moved = 0;
             for (std::size_t i = 0; i < x.size(); ++i) moved = std::max(moved, (x[i] - previous[i]).norm());
             rebuilding_steps += moved > 1e-12;
-            previous = x;
+            previous.assign(x.begin(), x.end());
             // The large skin's rule, replayed: rebuilt when some particle strays 0.25 mm from the last build.
             double strayed = 0;
             for (std::size_t i = 0; i < x.size(); ++i) strayed = std::max(strayed, (x[i] - big_reference[i]).norm());
             if (strayed > 0.25e-3) {
                 ++big_rebuilds;
-                big_reference = x;
+                big_reference.assign(x.begin(), x.end());
             }
             for (const auto& s : reference.springs) max_spring = std::max(max_spring, s.norm());
             max_use = std::max(max_use, friction_use(big, b1, a, friction));

@@ -427,21 +427,34 @@ double gradient_mismatch(const Law& law) {
     std::vector<typename kernel::params_type> wall_params(walls.size(),
                                                           law.template pair_params<double>(grain, grain, {1.0, 0.0}));
     const auto params = law.template pair_params<double>(grain, grain, {1.0, 0.0});
-    typename kernel::wall_history_table wall_history{};
-    pair_list pairs;
-    brute_force::engine<double, D>::build_with_skin(s.template get<field::position>(), s.template get<field::radius>(),
-                                                    0.0, pairs);
-    REQUIRE(pairs.size() == 3);
-    pair_history<typename kernel::history_type> history;
-    auto energy = [&] {
-        pair_list p;
-        brute_force::engine<double, D>::build_with_skin(s.template get<field::position>(),
-                                                        s.template get<field::radius>(), 0.0, p);
-        return kernel::elastic_energy(s, p, history, params, walls, wall_params, wall_history);
+    using history_t = typename kernel::history_type;
+    auto list_walls = [&] {
+        pair_list w;
+        std::vector<std::vector<std::uint32_t>> rows;
+        kernel::list_walls(std::as_const(s).template get<field::position>(), std::as_const(s).template get<field::radius>(),
+                           walls, 0.0, w, execution{}, rows);
+        return w;
     };
-    kernel::pair_forces(s, pairs, history, params, 0.0);
-    kernel::wall_forces(s, walls, wall_params, wall_history, 0.0);
-    const std::vector<vec<double, D>> force = s.template get<field::force>();
+    auto list_pairs = [&] {
+        pair_list p;
+        brute_force::engine<double, D>::build_with_skin(std::as_const(s).template get<field::position>(),
+                                                        std::as_const(s).template get<field::radius>(), 0.0, p,
+                                                        execution{});
+        return p;
+    };
+    const pair_list pairs = list_pairs(), wall_list = list_walls();
+    REQUIRE(pairs.size() == 3);
+    static_assert(!kernel::has_history, "the energy is a potential only without history");
+    auto energy = [&] {
+        return observe::elastic_energy<Law>(s, list_pairs(), std::span<const history_t>{}, params, walls, wall_params,
+                                            list_walls(), std::span<const history_t>{});
+    };
+    typename kernel::pair_scratch scratch;
+    const auto view = view_of<typename kernel::access>(s);
+    kernel::pair_forces(view, pairs, std::span<history_t>{}, params, 0.0, execution{}, scratch, 1);
+    kernel::wall_forces(view, walls, wall_list, std::span<history_t>{}, wall_params, 0.0, execution{});
+    const auto force_view = std::as_const(s).template get<field::force>();
+    const std::vector<vec<double, D>> force(force_view.begin(), force_view.end());
     double fmax = 0;
     for (std::size_t i = 0; i < s.size(); ++i) {
         CHECK_MESSAGE(force[i].norm() > 0, "sphere ", i, " touches nothing");
@@ -450,7 +463,7 @@ double gradient_mismatch(const Law& law) {
     double worst = 0;
     for (std::size_t i = 0; i < s.size(); ++i) {
         for (int d = 0; d < D; ++d) {
-            auto& x = s.template get<field::position>()[i][d];
+            double& x = s.template get<field::position>()[i][d];
             const double x0 = x, h = 1e-9;
             x = x0 + h;
             const double e_plus = energy();

@@ -303,7 +303,7 @@ TEST_CASE_TEMPLATE_DEFINE("verlet list: fresh while every particle moved < skin/
         verlet_list<cell_list> vc{units::length::from_value(skin_m)};
         typename verlet_list<cell_list>::template engine<Real, D> e{vc};
         pair_list list;
-        e.build(x, {r, r}, list);
+        e.build(x, std::vector<Real>{r, r}, list);
         CHECK(list.size() == 0);
         x[0][0] += static_cast<Real>(0.49 * skin_m);
         x[1][0] -= static_cast<Real>(0.49 * skin_m);
@@ -728,7 +728,8 @@ TEST_CASE_TEMPLATE_DEFINE("verlet_list checking every 20 steps, tolerating misse
         }
         const pair_list previous = sim.pairs();
         // Where the step's predecessor computed its forces, with `previous`.
-        const std::vector<vec<Real, D>> last_force_positions = sim.particles().template get<field::position>();
+        const auto current = sim.particles().template get<field::position>();
+        const std::vector<vec<Real, D>> last_force_positions(current.begin(), current.end());
         const std::uint64_t dangerous_before = sim.neighbor_statistics().dangerous_builds;
         REQUIRE_NOTHROW(sim.step());
         reference.step();

@@ -245,7 +245,7 @@ Sim crowd(std::size_t count, typename Sim::settings s) {
     }
     insert_random_sequential(sim, box, 0.5_mm, 0.5_mm, count, rng, [](const std::array<double, 3>&, double) { return false; },
                              100 * count);
-    auto& v = sim.particles().template get<field::velocity>();
+    const auto v = sim.particles().template get<field::velocity>();
     for (auto& vi : v)
         for (int d = 0; d < 3; ++d) vi[d] = 0.5 * (uniform01(rng) - 0.5);
     sim.structure_changed();

@@ -45,6 +45,7 @@ inline const char* usage_text() {
   --skin LENGTH              Verlet skin (default 0.4mm)
   --recycle                  put discharged particles back on top (constant head)
   --seed N                   random seed (default 1)
+  --threads N                threads (default: OMP_NUM_THREADS, else all cores); results do not depend on it
   --output FILE.h5           HDF5 output; an .xmf for ParaView is written beside it
   --quiet                    no progress bar
 Lengths take m, cm, mm or um; times s, ms or us (e.g. 12.5mm, 3s).)";
@@ -131,6 +132,12 @@ inline options parse(int argc, char** argv) {
             const double v = parse_plain(name, next());
             if (v != 2 && v != 3) throw usage_error("--dim: " + talus::detail::to_text(v) + " is out of range: expected 2 or 3");
             c.dim = static_cast<int>(v);
+        } else if (name == "--threads") {
+            const std::string text = next();
+            const double v = parse_plain(name, text);
+            if (!(v >= 1 && v <= 1024 && v == std::floor(v)))
+                throw usage_error("--threads: '" + text + "' is out of range: expected a whole number from 1 to 1024");
+            c.threads = static_cast<int>(v);
         } else if (name == "--outlet") c.outlet = parse_length(name, next());
         else if (name == "--obstacle-diameter") c.obstacle_diameter = parse_length(name, next());
         else if (name == "--obstacle-gap") c.obstacle_gap = parse_length(name, next());

@@ -41,6 +41,7 @@ struct config {
     units::time settle_max = 1.5_s;
     double settle_energy = 1e-4;              // settled when mean KE per particle < this x m g d
     bool recycle = false;                     // put discharged particles back on top
+    int threads = talus::execution::available_threads(); // the results are the same for any count
     std::uint64_t seed = 1;
     units::time flow_window = 0.1_s;          // for Q(t)
     units::time steady_from = 0.2_s;          // steady Q is fitted over [steady_from, duration]
@@ -59,6 +60,7 @@ struct config {
         using talus::require;
         const double L = width.value(), Do = outlet.value(), d = diameter.value();
         require(dim == 2 || dim == 3, "--dim", dim, "", "2 or 3");
+        require(threads >= 1, "--threads", threads, "", ">= 1");
         require(L > 0, "--width", L * 1e3, "mm", "> 0 mm");
         require(depth.value() > 0, "--depth", depth.value() * 1e3, "mm", "> 0 mm");
         require(d > 0, "--diameter", d * 1e3, "mm", "> 0 mm");
@@ -219,6 +221,7 @@ private:
         s.time_step = units::time::from_value(c.time_step_fraction * t_r);
         s.max_rayleigh_fraction = 0.5;
         s.neighbor_search.skin = c.skin;
+        s.threads = c.threads;
         return s;
     }
 

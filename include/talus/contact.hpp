@@ -3,4 +3,4 @@
 #include "talus/contact/contact_model.hpp"
 #include "talus/contact/hertz_mindlin.hpp"
 #include "talus/contact/linear_spring_dashpot.hpp"
-#include "talus/contact/pair_history.hpp"
+

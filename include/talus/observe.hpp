@@ -1,3 +1,4 @@
 #pragma once
 #include "talus/observe/binned_profile.hpp"
 #include "talus/observe/mass_flow.hpp"
+#include "talus/observe/energy.hpp"

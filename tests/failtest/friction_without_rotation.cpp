@@ -1,5 +1,5 @@
 // failtest-expect: static assertion failed: the contact law applies torque but the integrator has no rotational state
-// failtest-expect: In instantiation of .class talus::simulation<talus::dim<3>, double, talus::contact_model<talus::hertz_normal, talus::mindlin_tangential>, talus::brute_force, translation_only_euler,
+// failtest-expect: In instantiation of .class talus::pipeline<talus::dim<3>, double, talus::contact_model<talus::hertz_normal, talus::mindlin_tangential>, talus::brute_force, translation_only_euler,
 // failtest-max-errors: 1
 // A frictional law (Hertz-Mindlin makes torque) with an integrator that cannot turn particles.
 // The frictionless Hertz law with the same integrator is a valid scene.
@@ -13,20 +13,22 @@ struct translation_only_euler {
     static constexpr bool supports_rotation = false;
 
     template <bool Rotating>
-    using fields = type_list<field::position, field::velocity, field::force, field::mass>;
+    using pre_force_access = field_access<reads<field::velocity>, writes<field::position>>;
+    template <bool Rotating>
+    using post_force_access = field_access<reads<field::force, field::mass>, writes<field::velocity>>;
 
-    template <class Store>
-    static void pre_force(Store& s, typename Store::real_type dt) {
-        auto& x = s.template get<field::position>();
-        const auto& v = s.template get<field::velocity>();
+    template <class View>
+    static void pre_force(const View& s, typename View::real_type dt, const execution&) {
+        const auto x = s.template get<field::position>();
+        const auto v = s.template get<field::velocity>();
         for (std::size_t i = 0; i < s.size(); ++i) x[i] += dt * v[i];
     }
 
-    template <class Store>
-    static void post_force(Store& s, typename Store::real_type dt) {
-        auto& v = s.template get<field::velocity>();
-        const auto& f = s.template get<field::force>();
-        const auto& m = s.template get<field::mass>();
+    template <class View>
+    static void post_force(const View& s, typename View::real_type dt, const execution&) {
+        const auto v = s.template get<field::velocity>();
+        const auto f = s.template get<field::force>();
+        const auto m = s.template get<field::mass>();
         for (std::size_t i = 0; i < s.size(); ++i) v[i] += (dt / m[i]) * f[i];
     }
 };

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <random>
+#include <span>
 #include <string>
 #include <thread>
 #include <utility>
@@ -79,8 +80,8 @@ Sim make_scene(std::uint64_t seed = 7) {
     insert_random_sequential(sim, box, 0.4_mm, 0.6_mm, D == 3 ? 250 : 60, rng,
                              [](const std::array<double, D>&, double) { return false; }, 100000);
     // Random initial velocities and spins, so that the bed is sheared from the start.
-    auto& v = sim.particles().template get<field::velocity>();
-    auto& w = sim.particles().template get<field::angular_velocity>();
+    const auto v = sim.particles().template get<field::velocity>();
+    const auto w = sim.particles().template get<field::angular_velocity>();
     for (std::size_t i = 0; i < sim.particle_count(); ++i) {
         for (int d = 0; d < D; ++d) v[i][d] = static_cast<typename Sim::real_type>(0.3 * (uniform01(rng) - 0.5));
         v[i][D - 1] -= typename Sim::real_type(0.5);
@@ -95,19 +96,39 @@ Sim make_scene(std::uint64_t seed = 7) {
 }
 
 template <class T>
-bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+bool same_bits(std::span<const T> a, std::span<const T> b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+    return same_bits(std::span<const T>(a), std::span<const T>(b));
+}
 
-/// The history of the pairs that carry any, by (i, j): the lists themselves may differ (a restored
-/// run rebuilds its list), the contacts and their history must not.
-template <class Sim>
-std::map<std::pair<std::uint32_t, std::uint32_t>, typename Sim::history_type> live_history(const typename Sim::state& s) {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, typename Sim::history_type> out;
-    for (std::uint32_t i = 0; i + 1 < s.pairs.offsets.size(); ++i)
-        for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k)
-            if (s.pair_history[k].squaredNorm() > 0) out.emplace(std::make_pair(i, s.pairs.neighbors[k]), s.pair_history[k]);
+/// The history of the contacts that carry any, by (i, j) for pairs or (i, wall id) for walls: the
+/// lists themselves may differ (a restored run rebuilds its lists), the contacts and their history
+/// must not.
+template <class History>
+std::map<std::pair<std::uint32_t, std::uint32_t>, History> live_entries(const pair_list& list,
+                                                                       const std::vector<History>& history) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, History> out;
+    for (std::uint32_t i = 0; i + 1 < list.offsets.size(); ++i)
+        for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
+            if (history[k].squaredNorm() > 0) out.emplace(std::make_pair(i, list.neighbors[k]), history[k]);
     return out;
+}
+template <class Sim>
+auto live_history(const typename Sim::state& s) {
+    return live_entries(s.pairs, s.pair_history);
+}
+
+template <class Map>
+std::size_t identical_entries(const Map& a, const Map& b) {
+    std::size_t same = 0;
+    for (const auto& [key, h] : a) {
+        const auto it = b.find(key);
+        same += it != b.end() && std::memcmp(h.data(), it->second.data(), sizeof(h)) == 0;
+    }
+    return same;
 }
 
 /// Every particle field, the contact history of every contact and the wall history, bit for bit.
@@ -124,14 +145,12 @@ void check_identical(const Sim& a, const Sim& b) {
     [&]<class... Fs>(type_list<Fs...>) { (compare.template operator()<Fs>(), ...); }(typename Sim::fields{});
     const auto ha = live_history<Sim>(sa), hb = live_history<Sim>(sb);
     REQUIRE(ha.size() == hb.size());
-    std::size_t same = 0;
-    for (const auto& [key, h] : ha) {
-        const auto it = hb.find(key);
-        same += it != hb.end() && std::memcmp(h.data(), it->second.data(), sizeof(h)) == 0;
-    }
+    const std::size_t same = identical_entries(ha, hb);
     CHECK_MESSAGE(same == ha.size(), same, " of ", ha.size(), " contact histories identical");
-    REQUIRE(sa.wall_history.size() == sb.wall_history.size());
-    for (std::size_t w = 0; w < sa.wall_history.size(); ++w) CHECK(same_bits(sa.wall_history[w], sb.wall_history[w]));
+    const auto wa = live_entries(sa.wall_contacts, sa.wall_history), wb = live_entries(sb.wall_contacts, sb.wall_history);
+    REQUIRE(wa.size() == wb.size());
+    const std::size_t same_walls = identical_entries(wa, wb);
+    CHECK_MESSAGE(same_walls == wa.size(), same_walls, " of ", wa.size(), " wall contact histories identical");
 }
 
 template <class Real, int D>
@@ -194,7 +213,7 @@ TEST_CASE_TEMPLATE("a run restarted from a checkpoint is bit-identical to the un
         // A particle in contact, moved by 1e-15 m (some thousand ulps, and 1e-12 of its radius).
         const auto live = live_history<sim_t>(nudged.snapshot_state());
         REQUIRE(!live.empty());
-        auto& x = nudged.particles().template get<field::position>();
+        const auto x = nudged.particles().template get<field::position>();
         const std::uint32_t i = live.begin()->first.first;
         x[i][0] += typename sim_t::real_type(sizeof(typename sim_t::real_type) == 4 ? 1e-9 : 1e-15);
         nudged.run_steps(after);
@@ -489,7 +508,12 @@ TEST_CASE("restore_state refuses a state that does not fit, naming what, and lea
         }
         CHECK(sim.step_count() == good.step);
     };
-    refused([](auto& s) { s.particles.template get<field::mass>().pop_back(); }, "field 'mass'");
+    refused(
+        [](auto& s) {
+            const auto m = s.particles.template get<field::mass>();
+            s.particles.template assign<field::mass>({m.begin(), m.end() - 1});
+        },
+        "field 'mass'");
     refused([](auto& s) { s.particles.template get<field::radius>()[3] = -1; }, "radius of particle 3");
     refused([](auto& s) { s.particles.template get<field::velocity>()[2][1] = std::nan(""); }, "'velocity' of particle 2");
     refused([](auto& s) { s.particles.template get<field::id>()[1] = s.particles.template get<field::id>()[0]; }, "share an id");
@@ -499,6 +523,8 @@ TEST_CASE("restore_state refuses a state that does not fit, naming what, and lea
     refused([](auto& s) { s.pairs.neighbors[0] = 100000; }, "of the pair list is not a sorted list");
     refused([](auto& s) { s.pair_history.pop_back(); }, "contact history");
     refused([](auto& s) { s.wall_history.pop_back(); }, "wall history");
+    refused([](auto& s) { s.wall_contacts.offsets.pop_back(); }, "the wall contacts has");
+    refused([](auto& s) { s.wall_contacts.neighbors[0] = 99; }, "of the wall contacts is not a sorted list of wall ids");
     refused([](auto& s) { s.min_rayleigh_time = 0; }, "min_rayleigh_time");
     sim.restore_state(good);
     CHECK(sim.step_count() == good.step);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "talus/core/vec.hpp"
@@ -30,11 +31,20 @@ struct boundary_set {
             static_assert(holds<Wall>, "this wall shape is not in the scene's boundary_set: add its template to "
                                        "boundary_set<...> (and check that its Real and Dim match the simulation)");
             const auto id = static_cast<std::uint32_t>(count_++);
-            std::get<std::vector<entry<Wall>>>(groups_).push_back({w, id});
+            auto& group = std::get<std::vector<entry<Wall>>>(groups_);
+            locator_.push_back({group_index<Wall>(), static_cast<std::uint32_t>(group.size())});
+            group.push_back({w, id});
             return id;
         }
 
         std::size_t size() const { return count_; }
+
+        /// Calls f(shape) for the wall with this id: one switch over the shapes, no virtual call.
+        template <class F>
+        void visit(std::uint32_t id, F&& f) const {
+            const location at = locator_[id];
+            visit_at(at, f, std::index_sequence_for<Walls<Real, Dim>...>{});
+        }
 
         /// Calls f(shape, id) for every wall, one shape group at a time.
         template <class F>
@@ -52,12 +62,34 @@ struct boundary_set {
         }
 
     private:
+        struct location {
+            std::uint32_t group;
+            std::uint32_t index;
+        };
+
+        template <class Wall, std::size_t... I>
+        static constexpr std::uint32_t group_index_impl(std::index_sequence<I...>) {
+            std::uint32_t found = 0;
+            ((std::is_same_v<Wall, Walls<Real, Dim>> ? (found = static_cast<std::uint32_t>(I), 0) : 0), ...);
+            return found;
+        }
+        template <class Wall>
+        static constexpr std::uint32_t group_index() {
+            return group_index_impl<Wall>(std::index_sequence_for<Walls<Real, Dim>...>{});
+        }
+
+        template <class F, std::size_t... I>
+        void visit_at([[maybe_unused]] location at, [[maybe_unused]] F& f, std::index_sequence<I...>) const {
+            ((at.group == I ? (f(std::get<I>(groups_)[at.index].shape), 0) : 0), ...);
+        }
+
         template <class Group, class F>
         static void visit_group(const Group& group, F& f) {
             for (const auto& e : group) f(e.shape, e.id);
         }
 
         std::tuple<std::vector<entry<Walls<Real, Dim>>>...> groups_;
+        std::vector<location> locator_;
         std::size_t count_ = 0;
     };
 };

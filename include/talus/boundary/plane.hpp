@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 
-#include "talus/boundary/wall_contact.hpp"
+#include "talus/core/wall_contact.hpp"
 #include "talus/core/error.hpp"
 #include "talus/core/units.hpp"
 

@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "talus/boundary/plane.hpp"
-#include "talus/boundary/wall_contact.hpp"
+#include "talus/core/wall_contact.hpp"
 #include "talus/core/error.hpp"
 #include "talus/core/units.hpp"
 

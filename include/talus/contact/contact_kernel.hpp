@@ -1,19 +1,29 @@
 #pragma once
-// The force kernels: particle-particle over a pair list and particle-wall over a boundary set.
-// They read and write only `fields`, so they can be instantiated against a store that holds
-// nothing else (tests/test_fields.cpp does).
+// The force kernels: particle-particle over a pair list and particle-wall over each particle's
+// candidate walls. They see the particles through a store_view of their declared access, so they
+// can be instantiated against a store that holds nothing else (tests/test_fields.cpp does).
+//
+// Determinism. Each pair's force is a function of that pair alone, and each history entry belongs
+// to one pair. On one thread the pair loop scatters: row i adds +F to i and -F to each j. On
+// several threads the same contributions are first computed into a per-pair buffer (each row by
+// one thread) and then gathered per particle p, in the order the serial scatter reaches p: first
+// the rows i < p in which p is the j (a transposed index), then p's own row. The sums are the
+// same additions in the same order, so the forces are bit for bit those of one thread.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <type_traits>
 #include <vector>
 
-#include "talus/boundary/wall_contact.hpp"
-#include "talus/contact/contact_kinematics.hpp"
-#include "talus/contact/pair_history.hpp"
+#include "talus/core/contact_kinematics.hpp"
+#include "talus/core/execution.hpp"
+#include "talus/core/field_access.hpp"
 #include "talus/core/fields.hpp"
+#include "talus/core/pair_list.hpp"
 #include "talus/core/type_list.hpp"
 #include "talus/core/vec.hpp"
-#include "talus/neighbor/pair_list.hpp"
+#include "talus/core/wall_contact.hpp"
 
 namespace talus {
 
@@ -25,131 +35,197 @@ struct contact_kernel {
     using params_type = typename Law::template params<Real>;
     using vector = vec<Real, Dim>;
     using spin = angular<Real, Dim>;
-    /// Per wall, per particle history; nothing when the law keeps none.
-    using wall_history_table = std::conditional_t<has_history, std::vector<std::vector<history_type>>, no_history>;
 
-    using fields = unite<type_list<field::position, field::velocity, field::force, field::radius, field::mass>,
-                         list_if<rotating, field::angular_velocity, field::torque>>;
+    /// Both kernels read the kinematics and write the force (and torque, when the law makes it).
+    using access = std::conditional_t<
+        rotating,
+        field_access<reads<field::position, field::velocity, field::radius, field::mass, field::angular_velocity>,
+                     writes<field::force, field::torque>>,
+        field_access<reads<field::position, field::velocity, field::radius, field::mass>, writes<field::force>>>;
+    using fields = typename access::fields;
+
+    /// What one touching pair adds: +force on i, -force on j, and a torque on each.
+    struct pair_contribution {
+        vector force;
+        [[no_unique_address]] std::conditional_t<rotating, spin, no_history> torque_i;
+        [[no_unique_address]] std::conditional_t<rotating, spin, no_history> torque_j;
+        bool touching;
+    };
+
+    /// Scratch of the threaded pair loop, kept between steps: the per-pair buffer and the
+    /// transposed index of the list it was built for.
+    struct pair_scratch {
+        std::vector<pair_contribution> contributions;
+        transposed_pairs transposed;
+        const void* list = nullptr;        ///< the pair list the index was built for
+        std::uint64_t list_generation = 0; ///< and that list's generation
+    };
+
+    /// A history table's entry k, or the shared empty value for a law without history.
+    static history_type& entry(std::span<history_type> h, std::size_t k) {
+        if constexpr (has_history) {
+            return h[k];
+        } else {
+            static history_type nothing{};
+            return nothing;
+        }
+    }
 
     /// Adds the forces (and torques) of every touching pair; resets the history of pairs that
-    /// do not touch. Pairs are visited in list order, so the sums are deterministic.
-    template <class Store>
-    static void pair_forces(Store& s, const pair_list& pairs, pair_history<history_type>& history,
-                            const params_type& params, Real dt) {
-        const vector* x = s.template get<field::position>().data();
-        const vector* v = s.template get<field::velocity>().data();
-        const Real* r = s.template get<field::radius>().data();
-        const Real* m = s.template get<field::mass>().data();
-        vector* f = s.template get<field::force>().data();
-        const std::uint32_t* offsets = pairs.offsets.data();
-        const std::uint32_t* neighbors = pairs.neighbors.data();
+    /// do not touch. `generation` names the list's contents (the pipeline counts its builds), so
+    /// the threaded path rebuilds its transposed index only when the list has changed.
+    template <class View>
+    static void pair_forces(const View& s, const pair_list& pairs, std::span<history_type> history,
+                            const params_type& params, Real dt, const execution& ex, pair_scratch& scratch,
+                            std::uint64_t generation) {
         const std::size_t n = s.size();
-        for (std::size_t i = 0; i < n; ++i) {
-            for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
-                const std::uint32_t j = neighbors[k];
-                const vector d = x[i] - x[j];
-                const Real sum = r[i] + r[j];
-                const Real dist2 = d.squaredNorm();
-                if (dist2 >= sum * sum) {
-                    if constexpr (has_history) history[k] = zero_value<history_type>();
-                    continue;
-                }
-                const Real dist = std::sqrt(dist2);
-                const vector normal = dist > Real(0) ? vector(d / dist) : fallback_normal();
-                const Real overlap = sum - dist;
-                vector rel = v[i] - v[j];
-                [[maybe_unused]] Real arm_i = 0, arm_j = 0;
-                if constexpr (rotating) {
-                    const auto& w = s.template get<field::angular_velocity>();
-                    arm_i = r[i] - Real(0.5) * overlap;
-                    arm_j = r[j] - Real(0.5) * overlap;
-                    rel -= cross(spin(arm_i * w[i] + arm_j * w[j]), normal);
-                }
-                const contact_kinematics<Real, Dim> kin{normal, overlap, rel, r[i] * r[j] / sum,
-                                                        m[i] * m[j] / (m[i] + m[j])};
-                const contact_force<Real, Dim> c = Law::evaluate(params, kin, history[k], dt);
-                f[i] += c.force;
-                f[j] -= c.force;
-                if constexpr (rotating) {
-                    auto& t = s.template get<field::torque>();
-                    t[i] += moment(vector(-arm_i * normal), c.tangential);
-                    t[j] += moment(vector(-arm_j * normal), c.tangential);
+        const auto f = s.template get<field::force>();
+        if (!ex.parallel(n)) {
+            for (std::size_t i = 0; i < n; ++i) {
+                for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+                    const std::uint32_t j = pairs.neighbors[k];
+                    const pair_contribution c = evaluate_pair(s, i, j, entry(history, k), params, dt);
+                    if (!c.touching) continue;
+                    f[i] += c.force;
+                    f[j] -= c.force;
+                    if constexpr (rotating) {
+                        const auto t = s.template get<field::torque>();
+                        t[i] += c.torque_i;
+                        t[j] += c.torque_j;
+                    }
                 }
             }
+            return;
         }
+        if (scratch.list != &pairs || scratch.list_generation != generation ||
+            scratch.transposed.offsets.size() != n + 1) {
+            scratch.transposed.build(pairs);
+            scratch.list = &pairs;
+            scratch.list_generation = generation;
+        }
+        scratch.contributions.resize(pairs.size());
+        pair_contribution* out = scratch.contributions.data();
+        parallel_for(ex, n, [&](std::size_t i) {
+            for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k)
+                out[k] = evaluate_pair(s, i, pairs.neighbors[k], entry(history, k), params, dt);
+        });
+        parallel_for(ex, n, [&](std::size_t p) {
+            vector force = f[p];
+            [[maybe_unused]] spin torque{};
+            if constexpr (rotating) torque = s.template get<field::torque>()[p];
+            for (const std::uint32_t k : scratch.transposed.of(p)) {
+                if (!out[k].touching) continue;
+                force -= out[k].force;
+                if constexpr (rotating) torque += out[k].torque_j;
+            }
+            for (std::uint32_t k = pairs.offsets[p]; k < pairs.offsets[p + 1]; ++k) {
+                if (!out[k].touching) continue;
+                force += out[k].force;
+                if constexpr (rotating) torque += out[k].torque_i;
+            }
+            f[p] = force;
+            if constexpr (rotating) s.template get<field::torque>()[p] = torque;
+        });
     }
 
-    /// Adds the forces of every wall on every particle; walls are static.
-    template <class Store, class Walls>
-    static void wall_forces(Store& s, const Walls& walls, const std::vector<params_type>& params,
-                            wall_history_table& history, Real dt) {
-        const auto& x = s.template get<field::position>();
-        const auto& v = s.template get<field::velocity>();
-        const auto& r = s.template get<field::radius>();
-        const auto& m = s.template get<field::mass>();
-        auto& f = s.template get<field::force>();
-        walls.for_each([&](const auto& wall, std::uint32_t id) {
-            const params_type& p = params[id];
-            for (std::size_t i = 0; i < s.size(); ++i) {
-                const wall_contact<Real, Dim> c = wall.contact(x[i], r[i]);
-                if (!(c.overlap > 0)) {
-                    if constexpr (has_history) history[id][i] = zero_value<history_type>();
-                    continue;
-                }
-                vector rel = v[i];
-                [[maybe_unused]] Real arm = 0;
-                if constexpr (rotating) {
-                    arm = r[i] - c.overlap;
-                    rel -= cross(spin(arm * s.template get<field::angular_velocity>()[i]), c.normal);
-                }
-                const contact_kinematics<Real, Dim> kin{c.normal, c.overlap, rel, c.effective_radius, m[i]};
-                const contact_force<Real, Dim> cf = Law::evaluate(p, kin, wall_entry(history, id, i), dt);
-                f[i] += cf.force;
-                if constexpr (rotating) s.template get<field::torque>()[i] += moment(vector(-arm * c.normal), cf.tangential);
+    /// Adds the forces of each particle's candidate walls (wall_list: row i holds wall ids, sorted)
+    /// and resets the history of candidates that do not touch. Walls are static. Each particle is
+    /// one thread's: its force, torque and history entries are written by no other.
+    template <class View, class Walls>
+    static void wall_forces(const View& s, const Walls& walls, const pair_list& wall_list,
+                            std::span<history_type> history, const std::vector<params_type>& params, Real dt,
+                            const execution& ex) {
+        const auto x = s.template get<field::position>();
+        const auto v = s.template get<field::velocity>();
+        const auto r = s.template get<field::radius>();
+        const auto m = s.template get<field::mass>();
+        const auto f = s.template get<field::force>();
+        parallel_for(ex, s.size(), [&](std::size_t i) {
+            for (std::uint32_t k = wall_list.offsets[i]; k < wall_list.offsets[i + 1]; ++k) {
+                const std::uint32_t id = wall_list.neighbors[k];
+                walls.visit(id, [&](const auto& wall) {
+                    const wall_contact<Real, Dim> c = wall.contact(x[i], r[i]);
+                    if (!(c.overlap > 0)) {
+                        if constexpr (has_history) history[k] = zero_value<history_type>();
+                        return;
+                    }
+                    vector rel = v[i];
+                    [[maybe_unused]] Real arm = 0;
+                    if constexpr (rotating) {
+                        arm = r[i] - c.overlap;
+                        rel -= cross(spin(arm * s.template get<field::angular_velocity>()[i]), c.normal);
+                    }
+                    const contact_kinematics<Real, Dim> kin{c.normal, c.overlap, rel, c.effective_radius, m[i]};
+                    const contact_force<Real, Dim> cf = Law::evaluate(params[id], kin, entry(history, k), dt);
+                    f[i] += cf.force;
+                    if constexpr (rotating)
+                        s.template get<field::torque>()[i] += moment(vector(-arm * c.normal), cf.tangential);
+                });
             }
         });
     }
 
-    /// Elastic energy stored in all pair and wall contacts.
-    template <class Store, class Walls>
-    static double elastic_energy(const Store& s, const pair_list& pairs, const pair_history<history_type>& history,
-                                 const params_type& pp, const Walls& walls, const std::vector<params_type>& wall_params,
-                                 const wall_history_table& wall_history) {
-        double e = 0;
-        const auto& x = s.template get<field::position>();
-        const auto& r = s.template get<field::radius>();
-        const auto& m = s.template get<field::mass>();
-        for (std::size_t i = 0; i < s.size(); ++i) {
-            for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-                const std::uint32_t j = pairs.neighbors[k];
-                const Real overlap = r[i] + r[j] - (x[i] - x[j]).norm();
-                if (!(overlap > 0)) continue;
-                const contact_kinematics<Real, Dim> kin{vector::Zero(), overlap, vector::Zero(),
-                                                        r[i] * r[j] / (r[i] + r[j]), m[i] * m[j] / (m[i] + m[j])};
-                e += static_cast<double>(Law::elastic_energy(pp, kin, history[k]));
-            }
+    /// Lists, for each particle, the walls within its radius plus `reach` (sorted ids): the
+    /// candidates wall_forces visits. With reach = the Verlet skin the list stays valid as long as
+    /// the pair list does (a particle that moved less than skin/2 cannot reach a static wall it
+    /// was more than a skin from).
+    template <class Walls>
+    static void list_walls(std::span<const vector> x, std::span<const Real> r, const Walls& walls, Real reach,
+                           pair_list& out, const execution& ex, std::vector<std::vector<std::uint32_t>>& scratch) {
+        const std::size_t n = x.size();
+        if (walls.size() == 0) {
+            out.offsets.assign(n + 1, 0);
+            out.neighbors.clear();
+            return;
         }
-        walls.for_each([&](const auto& wall, std::uint32_t id) {
-            for (std::size_t i = 0; i < s.size(); ++i) {
-                const wall_contact<Real, Dim> c = wall.contact(x[i], r[i]);
-                if (!(c.overlap > 0)) continue;
-                const contact_kinematics<Real, Dim> kin{c.normal, c.overlap, vector::Zero(), c.effective_radius, m[i]};
-                e += static_cast<double>(Law::elastic_energy(wall_params[id], kin, wall_entry(wall_history, id, i)));
-            }
+        fill_rows(ex, n, out, scratch, [&](std::size_t i, std::vector<std::uint32_t>& row) {
+            const std::size_t begin = row.size();
+            walls.for_each([&](const auto& wall, std::uint32_t id) {
+                if (wall.contact(x[i], r[i] + reach).overlap > 0) row.push_back(id);
+            });
+            std::sort(row.begin() + static_cast<std::ptrdiff_t>(begin), row.end());
         });
-        return e;
-    }
-
-    template <class Table>
-    static auto& wall_entry(Table& table, std::uint32_t wall, std::size_t i) {
-        if constexpr (has_history) {
-            return table[wall][i];
-        } else {
-            return table;
-        }
     }
 
 private:
+    template <class View>
+    static pair_contribution evaluate_pair(const View& s, std::size_t i, std::uint32_t j, history_type& history,
+                                           const params_type& params, Real dt) {
+        const auto x = s.template get<field::position>();
+        const auto v = s.template get<field::velocity>();
+        const auto r = s.template get<field::radius>();
+        const auto m = s.template get<field::mass>();
+        pair_contribution out{};
+        const vector d = x[i] - x[j];
+        const Real sum = r[i] + r[j];
+        const Real dist2 = d.squaredNorm();
+        if (dist2 >= sum * sum) {
+            if constexpr (has_history) history = zero_value<history_type>();
+            out.touching = false;
+            return out;
+        }
+        const Real dist = std::sqrt(dist2);
+        const vector normal = dist > Real(0) ? vector(d / dist) : fallback_normal();
+        const Real overlap = sum - dist;
+        vector rel = v[i] - v[j];
+        [[maybe_unused]] Real arm_i = 0, arm_j = 0;
+        if constexpr (rotating) {
+            const auto w = s.template get<field::angular_velocity>();
+            arm_i = r[i] - Real(0.5) * overlap;
+            arm_j = r[j] - Real(0.5) * overlap;
+            rel -= cross(spin(arm_i * w[i] + arm_j * w[j]), normal);
+        }
+        const contact_kinematics<Real, Dim> kin{normal, overlap, rel, r[i] * r[j] / sum, m[i] * m[j] / (m[i] + m[j])};
+        const contact_force<Real, Dim> c = Law::evaluate(params, kin, history, dt);
+        out.force = c.force;
+        if constexpr (rotating) {
+            out.torque_i = moment(vector(-arm_i * normal), c.tangential);
+            out.torque_j = moment(vector(-arm_j * normal), c.tangential);
+        }
+        out.touching = true;
+        return out;
+    }
+
     static vector fallback_normal() {
         vector n = vector::Zero();
         n[0] = 1; // coincident centres: separate along x rather than produce NaN

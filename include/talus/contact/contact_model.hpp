@@ -3,13 +3,33 @@
 // passed to the tangential part as an argument: no shared scratch state, no call-order coupling.
 #include <type_traits>
 
-#include "talus/contact/contact_kinematics.hpp"
+#include "talus/core/concepts.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/core/material.hpp"
 
 namespace talus {
 
+namespace detail {
+/// A tangential part may restrict the normal parts it is defined for (`pairs_with<Normal>`).
+template <class Normal, class Tangential>
+constexpr bool parts_pair() {
+    if constexpr (requires { Tangential::template pairs_with<Normal>; }) {
+        return Tangential::template pairs_with<Normal>;
+    } else {
+        return true;
+    }
+}
+} // namespace detail
+
 template <class Normal, class Tangential>
 struct contact_model {
+    static_assert(normal_part<Normal, double, 3> && normal_part<Normal, float, 2>,
+                  "the normal part does not model talus::normal_part (see docs/concepts.md)");
+    static_assert(tangential_part<Tangential, double, 3> && tangential_part<Tangential, float, 2>,
+                  "the tangential part does not model talus::tangential_part (see docs/concepts.md)");
+    static_assert(detail::parts_pair<Normal, Tangential>(),
+                  "this tangential part is not defined for this normal part (its pairs_with<Normal> is false): "
+                  "mindlin_tangential needs hertz_normal, whose stiffness its damping is derived from");
     using normal_part = Normal;
     using tangential_part = Tangential;
 

@@ -1,6 +1,6 @@
 #pragma once
 // No tangential force: no history, no torque, no rotational state in the scene.
-#include "talus/contact/contact_kinematics.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/core/material.hpp"
 
 namespace talus {

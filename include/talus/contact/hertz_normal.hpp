@@ -7,7 +7,7 @@
 // This damping gives a velocity-independent restitution equal to e (docs/contact-laws.md).
 #include <cmath>
 
-#include "talus/contact/contact_kinematics.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/core/material.hpp"
 
 namespace talus {
@@ -31,8 +31,9 @@ struct hertz_normal {
         const Real a = std::sqrt(k.effective_radius * k.overlap);
         const Real stiffness = Real(2) * p.effective_modulus * a;
         const Real elastic = Real(2) / Real(3) * stiffness * k.overlap;
-        const Real damping = p.damping_coefficient * std::sqrt(stiffness * k.effective_mass);
-        return {elastic - damping * normal_speed, stiffness, a};
+        const Real scale = std::sqrt(stiffness * k.effective_mass);
+        const Real damping = p.damping_coefficient * scale;
+        return {elastic - damping * normal_speed, stiffness, a, scale};
     }
 
     /// The elastic energy stored at overlap delta: (8/15) E* sqrt(R*) delta^(5/2).

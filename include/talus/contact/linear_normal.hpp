@@ -4,7 +4,7 @@
 // For this oscillator the restitution equals e exactly.
 #include <cmath>
 
-#include "talus/contact/contact_kinematics.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/core/material.hpp"
 
 namespace talus {
@@ -28,9 +28,10 @@ struct linear_normal {
     template <class Real, int Dim>
     static normal_result<Real> evaluate(const params<Real>& p, const contact_kinematics<Real, Dim>& k,
                                         Real normal_speed) {
-        const Real damping = p.damping_coefficient * std::sqrt(p.stiffness * k.effective_mass);
+        const Real scale = std::sqrt(p.stiffness * k.effective_mass);
+        const Real damping = p.damping_coefficient * scale;
         return {p.stiffness * k.overlap - damping * normal_speed, p.stiffness,
-                std::sqrt(k.effective_radius * k.overlap)};
+                std::sqrt(k.effective_radius * k.overlap), scale};
     }
 
     template <class Real>

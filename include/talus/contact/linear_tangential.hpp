@@ -3,7 +3,7 @@
 // tangential oscillation periods of a sphere), damping gamma_t = -2 beta sqrt(k_t m*), capped by mu F_n.
 #include <cmath>
 
-#include "talus/contact/contact_kinematics.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/contact/coulomb_spring.hpp"
 #include "talus/core/material.hpp"
 
@@ -20,7 +20,7 @@ struct linear_tangential {
     struct params {
         Real stiffness_ratio;
         Real friction;
-        Real damping_coefficient; ///< -2 beta
+        Real damping_coefficient; ///< -2 beta sqrt(stiffness_ratio): gamma_t / sqrt(k_n m*)
     };
 
     template <class Real>
@@ -28,7 +28,7 @@ struct linear_tangential {
         require(stiffness_ratio > 0.0 && std::isfinite(stiffness_ratio), "linear_tangential.stiffness_ratio",
                 stiffness_ratio, "", "finite and > 0");
         return {static_cast<Real>(stiffness_ratio), static_cast<Real>(c.friction),
-                static_cast<Real>(-2.0 * damping_ratio(c.restitution))};
+                static_cast<Real>(-2.0 * damping_ratio(c.restitution) * std::sqrt(stiffness_ratio))};
     }
 
     template <class Real>
@@ -40,8 +40,9 @@ struct linear_tangential {
     static vec<Real, Dim> evaluate(const params<Real>& p, const normal_result<Real>& n,
                                    const contact_kinematics<Real, Dim>& k, const vec<Real, Dim>& vt,
                                    history_type<Real, Dim>& xi, Real dt) {
+        // sqrt(k_t m*) = sqrt(ratio) sqrt(k_n m*): the normal part's root times a constant.
         const Real kt = stiffness(p, n);
-        const Real damping = p.damping_coefficient * std::sqrt(kt * k.effective_mass);
+        const Real damping = p.damping_coefficient * n.damping_scale;
         return detail::coulomb_spring(xi, k.normal, vt, dt, kt, damping, p.friction * n.force);
     }
 

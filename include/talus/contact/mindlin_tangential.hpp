@@ -1,16 +1,25 @@
 #pragma once
 // Mindlin "no-slip" tangential part (Di Renzo & Di Maio 2004): k_t = S_t = 8 G* sqrt(R* delta),
-// damping gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*), capped by mu F_n.
+// damping gamma_t = -2 sqrt(5/6) beta sqrt(S_t m*), capped by mu F_n. Since S_t / S_n = 4 G* / E*
+// for a given pair of materials, sqrt(S_t m*) = sqrt(4 G* / E*) sqrt(S_n m*): the root is the
+// normal part's (normal_result::damping_scale) times a constant of the pair, one square root fewer
+// per contact.
 #include <cmath>
 
-#include "talus/contact/contact_kinematics.hpp"
+#include <type_traits>
+
 #include "talus/contact/coulomb_spring.hpp"
+#include "talus/contact/hertz_normal.hpp"
+#include "talus/core/contact_kinematics.hpp"
 #include "talus/core/material.hpp"
 
 namespace talus {
 
 struct mindlin_tangential {
     static constexpr bool has_friction = true;
+    /// The damping constant assumes the Hertz normal stiffness S_n = 2 E* a (see above).
+    template <class Normal>
+    static constexpr bool pairs_with = std::is_same_v<Normal, hertz_normal>;
     template <class Real, int Dim>
     using history_type = vec<Real, Dim>; ///< accumulated tangential displacement xi
 
@@ -18,13 +27,15 @@ struct mindlin_tangential {
     struct params {
         Real effective_shear_modulus; ///< G*
         Real friction;                ///< mu
-        Real damping_coefficient;     ///< -2 sqrt(5/6) beta
+        Real damping_coefficient;     ///< -2 sqrt(5/6) beta sqrt(4 G* / E*): gamma_t / sqrt(S_n m*)
     };
 
+    /// Pairs with the Hertz normal part (its S_n = 2 E* a): the damping constant folds in sqrt(4 G* / E*).
     template <class Real>
     params<Real> pair_params(const material& a, const material& b, const interaction& c) const {
+        const double ratio = 4.0 * effective_shear_modulus(a, b) / effective_youngs_modulus(a, b);
         return {static_cast<Real>(effective_shear_modulus(a, b)), static_cast<Real>(c.friction),
-                static_cast<Real>(-2.0 * std::sqrt(5.0 / 6.0) * damping_ratio(c.restitution))};
+                static_cast<Real>(-2.0 * std::sqrt(5.0 / 6.0) * damping_ratio(c.restitution) * std::sqrt(ratio))};
     }
 
     template <class Real>
@@ -37,7 +48,8 @@ struct mindlin_tangential {
                                    const contact_kinematics<Real, Dim>& k, const vec<Real, Dim>& vt,
                                    history_type<Real, Dim>& xi, Real dt) {
         const Real kt = stiffness(p, n);
-        const Real damping = p.damping_coefficient * std::sqrt(kt * k.effective_mass);
+        const Real damping = p.damping_coefficient * n.damping_scale;
+        (void)k;
         return detail::coulomb_spring(xi, k.normal, vt, dt, kt, damping, p.friction * n.force);
     }
 

@@ -1,13 +1,18 @@
 #pragma once
 // The particle store: struct-of-arrays, one contiguous array per field, holding exactly the
-// fields named in its field list. Asking for a field it does not hold is a compile error.
+// fields named in its field list. Asking for a field it does not hold is a compile error. Fields
+// are handed out as views (std::span): a view can read and write values but cannot resize one
+// field away from the others, so the arrays stay one value per particle. A view is of one moment:
+// after particles are added or removed, take it again (the array may have moved or shrunk). Stages see the store
+// through a store_view (core/field_access.hpp) that grants only the access they declared.
 #include <cstddef>
 #include <cstdint>
-#include <limits>
+#include <span>
 #include <tuple>
 #include <vector>
 
 #include "talus/core/fields.hpp"
+#include "talus/core/index_map.hpp"
 #include "talus/core/type_list.hpp"
 
 namespace talus {
@@ -18,9 +23,6 @@ struct field_array {
     std::vector<T> data;
 };
 } // namespace detail
-
-/// Marks an index removed by compaction.
-inline constexpr std::uint32_t removed_index = std::numeric_limits<std::uint32_t>::max();
 
 template <class Real, int Dim, class Fields>
 class particle_store;
@@ -39,24 +41,35 @@ public:
     using value_type = typename Field::template value_type<Real, Dim>;
 
     template <class Field>
-    std::vector<value_type<Field>>& get() {
+    std::span<value_type<Field>> get() {
         static_assert(has<Field>, "this particle store does not hold the requested field: "
                                   "declare it in the fields of the policy that uses it");
         return std::get<array_of<Field>>(arrays_).data;
     }
     template <class Field>
-    const std::vector<value_type<Field>>& get() const {
+    std::span<const value_type<Field>> get() const {
         static_assert(has<Field>, "this particle store does not hold the requested field: "
                                   "declare it in the fields of the policy that uses it");
         return std::get<array_of<Field>>(arrays_).data;
     }
 
+    /// Replaces one field's values whole (a checkpoint being read). The sizes may disagree until
+    /// every field has been set: a state that is put back is checked first (simulation::restore_state).
+    template <class Field>
+    void assign(std::vector<value_type<Field>> values) {
+        static_assert(has<Field>, "this particle store does not hold the requested field");
+        std::get<array_of<Field>>(arrays_).data = std::move(values);
+    }
+    /// How many values one field holds; equal to size() in every store a simulation runs.
+    template <class Field>
+    std::size_t field_size() const {
+        return std::get<array_of<Field>>(arrays_).data.size();
+    }
+
     std::size_t size() const { return std::get<0>(arrays_).data.size(); }
     bool empty() const { return size() == 0; }
 
-    void reserve(std::size_t n) {
-        (std::get<array_of<Fields>>(arrays_).data.reserve(n), ...);
-    }
+    void reserve(std::size_t n) { (std::get<array_of<Fields>>(arrays_).data.reserve(n), ...); }
 
     /// Appends one particle with every field zero; returns its index.
     std::size_t push_back_zero() {
@@ -66,8 +79,8 @@ public:
 
     /// Keeps the particles with keep[i] true, preserving order. Returns the map from old index to
     /// new index (removed_index for the particles that were dropped).
-    std::vector<std::uint32_t> compact(const std::vector<char>& keep) {
-        std::vector<std::uint32_t> map(size(), removed_index);
+    index_map compact(const std::vector<char>& keep) {
+        index_map map(size(), removed_index);
         std::uint32_t next = 0;
         for (std::size_t i = 0; i < keep.size(); ++i) {
             if (keep[i]) map[i] = next++;
@@ -78,6 +91,10 @@ public:
 
     /// Bytes of per-particle state: the sum over the fields this store holds.
     static constexpr std::size_t bytes_per_particle() { return (sizeof(value_type<Fields>) + ... + 0); }
+    /// Bytes the arrays have reserved (capacity), for memory accounting.
+    std::size_t capacity_bytes() const {
+        return ((std::get<array_of<Fields>>(arrays_).data.capacity() * sizeof(value_type<Fields>)) + ... + 0);
+    }
 
 private:
     template <class Field>

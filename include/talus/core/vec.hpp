@@ -29,7 +29,9 @@ using angular = std::conditional_t<Dim == 2, Real, vec<Real, 3>>;
 
 template <class T>
 inline T zero_value() {
-    if constexpr (std::is_arithmetic_v<T>) {
+    if constexpr (std::is_empty_v<T>) {
+        return T{};
+    } else if constexpr (std::is_arithmetic_v<T>) {
         return T(0);
     } else {
         return T::Zero();

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "talus/core/error.hpp"
+#include "talus/core/execution.hpp"
+#include "talus/core/field_access.hpp"
 #include "talus/core/fields.hpp"
 #include "talus/core/type_list.hpp"
 #include "talus/core/units.hpp"
@@ -15,7 +17,7 @@ struct gravity {
     /// Direction of the pull; all zero means "down the last axis" (-y in 2D, -z in 3D).
     std::array<double, 3> direction{0, 0, 0};
 
-    using fields = type_list<field::force, field::mass>;
+    using access = field_access<reads<field::mass>, writes<field::force>>;
 
     template <class Real, int Dim>
     vec<Real, Dim> acceleration() const {
@@ -37,11 +39,11 @@ struct gravity {
     template <class Real, int Dim>
     vec<Real, Dim> prepare() const { return acceleration<Real, Dim>(); }
 
-    template <class Store>
-    void apply(Store& s, const vec<typename Store::real_type, Store::dim>& g) const {
-        auto& f = s.template get<field::force>();
-        const auto& m = s.template get<field::mass>();
-        for (std::size_t i = 0; i < s.size(); ++i) f[i] += m[i] * g;
+    template <class View>
+    void apply(const View& s, const vec<typename View::real_type, View::dim>& g, const execution& ex) const {
+        const auto f = s.template get<field::force>();
+        const auto m = s.template get<field::mass>();
+        parallel_for(ex, s.size(), [&](std::size_t i) { f[i] += m[i] * g; });
     }
 };
 

@@ -34,6 +34,7 @@ struct insertion_result {
 
 /// Inserts up to `count` spheres into `sim` (any talus::simulation of dimension Dim). `excluded(x, r)`
 /// (SI doubles) returns true where a sphere may not go. Stops after `max_attempts` tries in all.
+/// Ends with the simulation's placement check (Sim::check_placement) on the spheres it added.
 template <class Sim, class Excluded>
 insertion_result<Sim::dimension> insert_random_sequential(Sim& sim, const insertion_box<Sim::dimension>& box,
                                                           units::length r_min, units::length r_max, std::size_t count,
@@ -127,6 +128,9 @@ insertion_result<Sim::dimension> insert_random_sequential(Sim& sim, const insert
         sim.add_sphere(s);
         ++result.inserted;
     }
+    // The spheres were kept apart here; the simulation's placement check (the one every step
+    // runs first) also sees the walls, and names a sphere placed into one now rather than later.
+    sim.check_placement();
     return result;
 }
 

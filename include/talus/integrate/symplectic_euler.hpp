@@ -5,6 +5,8 @@
 // as velocity Verlet's (whose forces also see the half-step velocity), so the trajectories agree
 // up to rounding; what differs is v, here the half-step velocity: a first-order estimate of the
 // velocity at the step, so energies read between steps carry an O(dt) error.
+#include "talus/core/execution.hpp"
+#include "talus/core/field_access.hpp"
 #include "talus/core/fields.hpp"
 #include "talus/core/type_list.hpp"
 
@@ -14,27 +16,36 @@ struct symplectic_euler {
     static constexpr bool supports_rotation = true;
 
     template <bool Rotating>
-    using fields = unite<type_list<field::position, field::velocity, field::force, field::mass>,
-                         list_if<Rotating, field::angular_velocity, field::torque, field::inertia>>;
+    using pre_force_access = field_access<reads<field::velocity>, writes<field::position>>;
+    template <bool Rotating>
+    using post_force_access =
+        std::conditional_t<Rotating,
+                           field_access<reads<field::force, field::mass, field::torque, field::inertia>,
+                                        writes<field::velocity, field::angular_velocity>>,
+                           field_access<reads<field::force, field::mass>, writes<field::velocity>>>;
 
-    template <class Store>
-    static void pre_force(Store& s, typename Store::real_type dt) {
-        auto& x = s.template get<field::position>();
-        const auto& v = s.template get<field::velocity>();
-        for (std::size_t i = 0; i < s.size(); ++i) x[i] += dt * v[i];
+    template <class View>
+    static void pre_force(const View& s, typename View::real_type dt, const execution& ex) {
+        const auto x = s.template get<field::position>();
+        const auto v = s.template get<field::velocity>();
+        parallel_for(ex, s.size(), [&](std::size_t i) { x[i] += dt * v[i]; });
     }
 
-    template <class Store>
-    static void post_force(Store& s, typename Store::real_type dt) {
-        auto& v = s.template get<field::velocity>();
-        const auto& f = s.template get<field::force>();
-        const auto& m = s.template get<field::mass>();
-        for (std::size_t i = 0; i < s.size(); ++i) v[i] += (dt / m[i]) * f[i];
-        if constexpr (Store::template has<field::angular_velocity>) {
-            auto& w = s.template get<field::angular_velocity>();
-            const auto& t = s.template get<field::torque>();
-            const auto& I = s.template get<field::inertia>();
-            for (std::size_t i = 0; i < s.size(); ++i) w[i] += (dt / I[i]) * t[i];
+    template <class View>
+    static void post_force(const View& s, typename View::real_type dt, const execution& ex) {
+        const auto v = s.template get<field::velocity>();
+        const auto f = s.template get<field::force>();
+        const auto m = s.template get<field::mass>();
+        if constexpr (View::template has<field::angular_velocity>) {
+            const auto w = s.template get<field::angular_velocity>();
+            const auto t = s.template get<field::torque>();
+            const auto I = s.template get<field::inertia>();
+            parallel_for(ex, s.size(), [&](std::size_t i) {
+                v[i] += (dt / m[i]) * f[i];
+                w[i] += (dt / I[i]) * t[i];
+            });
+        } else {
+            parallel_for(ex, s.size(), [&](std::size_t i) { v[i] += (dt / m[i]) * f[i]; });
         }
     }
 };

@@ -3,6 +3,8 @@
 //   v += (dt/2) F/m;  x += dt v;  [forces];  v += (dt/2) F/m
 // and the same half kicks for the angular velocity with the torque, when the scene rotates.
 // Velocity-dependent forces (damping) see the half-step velocity, as in LAMMPS and LIGGGHTS.
+#include "talus/core/execution.hpp"
+#include "talus/core/field_access.hpp"
 #include "talus/core/fields.hpp"
 #include "talus/core/type_list.hpp"
 
@@ -12,34 +14,58 @@ struct velocity_verlet {
     static constexpr bool supports_rotation = true;
 
     template <bool Rotating>
-    using fields = unite<type_list<field::position, field::velocity, field::force, field::mass>,
-                         list_if<Rotating, field::angular_velocity, field::torque, field::inertia>>;
+    using pre_force_access =
+        std::conditional_t<Rotating,
+                           field_access<reads<field::force, field::mass, field::torque, field::inertia>,
+                                        writes<field::position, field::velocity, field::angular_velocity>>,
+                           field_access<reads<field::force, field::mass>, writes<field::position, field::velocity>>>;
+    template <bool Rotating>
+    using post_force_access =
+        std::conditional_t<Rotating,
+                           field_access<reads<field::force, field::mass, field::torque, field::inertia>,
+                                        writes<field::velocity, field::angular_velocity>>,
+                           field_access<reads<field::force, field::mass>, writes<field::velocity>>>;
 
-    template <class Store>
-    static void pre_force(Store& s, typename Store::real_type dt) {
-        kick(s, dt / 2);
-        auto& x = s.template get<field::position>();
-        const auto& v = s.template get<field::velocity>();
-        for (std::size_t i = 0; i < s.size(); ++i) x[i] += dt * v[i];
+    template <class View>
+    static void pre_force(const View& s, typename View::real_type dt, const execution& ex) {
+        const auto x = s.template get<field::position>();
+        const auto v = s.template get<field::velocity>();
+        const auto f = s.template get<field::force>();
+        const auto m = s.template get<field::mass>();
+        const typename View::real_type h = dt / 2;
+        if constexpr (View::template has<field::angular_velocity>) {
+            const auto w = s.template get<field::angular_velocity>();
+            const auto t = s.template get<field::torque>();
+            const auto I = s.template get<field::inertia>();
+            parallel_for(ex, s.size(), [&](std::size_t i) {
+                v[i] += (h / m[i]) * f[i];
+                x[i] += dt * v[i];
+                w[i] += (h / I[i]) * t[i];
+            });
+        } else {
+            parallel_for(ex, s.size(), [&](std::size_t i) {
+                v[i] += (h / m[i]) * f[i];
+                x[i] += dt * v[i];
+            });
+        }
     }
 
-    template <class Store>
-    static void post_force(Store& s, typename Store::real_type dt) {
-        kick(s, dt / 2);
-    }
-
-private:
-    template <class Store>
-    static void kick(Store& s, typename Store::real_type h) {
-        auto& v = s.template get<field::velocity>();
-        const auto& f = s.template get<field::force>();
-        const auto& m = s.template get<field::mass>();
-        for (std::size_t i = 0; i < s.size(); ++i) v[i] += (h / m[i]) * f[i];
-        if constexpr (Store::template has<field::angular_velocity>) {
-            auto& w = s.template get<field::angular_velocity>();
-            const auto& t = s.template get<field::torque>();
-            const auto& I = s.template get<field::inertia>();
-            for (std::size_t i = 0; i < s.size(); ++i) w[i] += (h / I[i]) * t[i];
+    template <class View>
+    static void post_force(const View& s, typename View::real_type dt, const execution& ex) {
+        const auto v = s.template get<field::velocity>();
+        const auto f = s.template get<field::force>();
+        const auto m = s.template get<field::mass>();
+        const typename View::real_type h = dt / 2;
+        if constexpr (View::template has<field::angular_velocity>) {
+            const auto w = s.template get<field::angular_velocity>();
+            const auto t = s.template get<field::torque>();
+            const auto I = s.template get<field::inertia>();
+            parallel_for(ex, s.size(), [&](std::size_t i) {
+                v[i] += (h / m[i]) * f[i];
+                w[i] += (h / I[i]) * t[i];
+            });
+        } else {
+            parallel_for(ex, s.size(), [&](std::size_t i) { v[i] += (h / m[i]) * f[i]; });
         }
     }
 };

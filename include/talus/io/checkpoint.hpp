@@ -32,6 +32,7 @@
 #include <map>
 #include <memory>
 #include <random>
+#include <span>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -43,16 +44,15 @@
 #include "talus/core/error.hpp"
 #include "talus/core/fields.hpp"
 #include "talus/core/type_list.hpp"
+#include "talus/core/pair_list.hpp"
 #include "talus/core/units.hpp"
 #include "talus/io/hdf5.hpp"
-#include "talus/neighbor/pair_list.hpp"
-#include "talus/observe/binned_profile.hpp"
-#include "talus/observe/mass_flow.hpp"
 
 namespace talus::checkpoint {
 
 inline constexpr const char* format_name = "talus-checkpoint";
-inline constexpr std::int64_t format_version = 1;
+/// 2: the wall history is sparse (walls/offsets, walls/neighbors, walls/history per candidate).
+inline constexpr std::int64_t format_version = 2;
 
 namespace detail {
 
@@ -137,7 +137,7 @@ inline std::string unit_of(std::string_view field) {
 }
 
 template <class T>
-void write_values(h5::location& where, const std::string& name, const std::vector<T>& values,
+void write_values(h5::location& where, const std::string& name, std::span<const T> values,
                   const std::string& units = "") {
     using L = layout<T>;
     std::vector<typename L::scalar> flat;
@@ -203,8 +203,19 @@ inline void require_name(std::string_view name) {
 
 } // namespace detail
 
+class extras;
+
+/// A type that stores itself in extras: it names its arrays (checkpoint_save(extras&, name)) and
+/// takes them back (checkpoint_restore(const extras&, name)). The library's observers
+/// (talus/observe/) model it without knowing about io.
+template <class T>
+concept checkpointable = requires(T& t, const T& ct, extras& out, const extras& in, const std::string& name) {
+    ct.checkpoint_save(out, name);
+    t.checkpoint_restore(in, name);
+};
+
 /// A program's own state beside the simulation's: named arrays of doubles, of unsigned counts and
-/// of text. Random generators and the library's observers have their own set/get pair.
+/// of text. Random generators have their own set/get pair, and so has any checkpointable type.
 class extras {
 public:
     void set(const std::string& name, std::vector<double> values) {
@@ -225,15 +236,11 @@ public:
         s << rng;
         set_text(name, s.str());
     }
-    /// The removal events of a mass_flow_log, as `<name>.times` and `<name>.cumulative_masses`.
-    void set(const std::string& name, const mass_flow_log& log) {
-        set(name + ".times", log.times());
-        set(name + ".cumulative_masses", log.cumulative_masses());
-    }
-    /// The sums and counts of a binned_profile, as `<name>.sums` and `<name>.counts`.
-    void set(const std::string& name, const binned_profile& profile) {
-        set(name + ".sums", profile.sums());
-        set(name + ".counts", std::vector<std::uint64_t>(profile.counts().begin(), profile.counts().end()));
+    /// A checkpointable value (a mass_flow_log, a binned_profile, ...), as the arrays it names.
+    template <checkpointable T>
+    void set(const std::string& name, const T& value) {
+        detail::require_name(name);
+        value.checkpoint_save(*this, name);
     }
 
     bool has_reals(const std::string& name) const { return reals_.count(name) > 0; }
@@ -251,17 +258,12 @@ public:
         if (s.fail()) fail(name, "it is not the state of a std::mt19937_64");
         rng = restored;
     }
-    void get(const std::string& name, mass_flow_log& log) const {
+    /// A checkpointable value put back from its arrays; a value that refuses them (its restore
+    /// throws invalid_parameter) is an io_error naming the entry.
+    template <checkpointable T>
+    void get(const std::string& name, T& value) const {
         try {
-            log.restore(reals(name + ".times"), reals(name + ".cumulative_masses"));
-        } catch (const invalid_parameter& e) {
-            fail(name, e.what());
-        }
-    }
-    void get(const std::string& name, binned_profile& profile) const {
-        const auto& c = counts(name + ".counts");
-        try {
-            profile.restore(reals(name + ".sums"), std::vector<std::size_t>(c.begin(), c.end()));
+            value.checkpoint_restore(*this, name);
         } catch (const invalid_parameter& e) {
             fail(name, e.what());
         }
@@ -331,6 +333,7 @@ void write(const std::filesystem::path& path, const Sim& sim, const extras& more
     f.set_attribute("particle_count", static_cast<std::int64_t>(n));
     f.set_attribute("pair_count", static_cast<std::int64_t>(s.pairs.size()));
     f.set_attribute("wall_count", static_cast<std::int64_t>(sim.walls().size()));
+    f.set_attribute("wall_contact_count", static_cast<std::int64_t>(s.wall_contacts.size()));
     f.set_attribute("step", s.step);
     f.set_attribute("next_id", s.next_id);
     f.set_attribute("time", s.time, "s");
@@ -343,15 +346,14 @@ void write(const std::filesystem::path& path, const Sim& sim, const extras& more
     }(typename Sim::fields{});
 
     h5::group contacts = f.create_group("contacts");
-    detail::write_values(contacts, "offsets", s.pairs.offsets);
-    detail::write_values(contacts, "neighbors", s.pairs.neighbors);
+    detail::write_values(contacts, "offsets", std::span(std::as_const(s.pairs.offsets)));
+    detail::write_values(contacts, "neighbors", std::span(std::as_const(s.pairs.neighbors)));
+    h5::group walls = f.create_group("walls");
+    detail::write_values(walls, "offsets", std::span(std::as_const(s.wall_contacts.offsets)));
+    detail::write_values(walls, "neighbors", std::span(std::as_const(s.wall_contacts.neighbors)));
     if constexpr (Sim::has_history) {
-        detail::write_values(contacts, "history", s.pair_history);
-        std::vector<typename Sim::history_type> rows;
-        rows.reserve(s.wall_history.size() * n);
-        for (const auto& wall : s.wall_history) rows.insert(rows.end(), wall.begin(), wall.end());
-        h5::group walls = f.create_group("walls");
-        detail::write_values(walls, "history", rows);
+        detail::write_values(contacts, "history", std::span(std::as_const(s.pair_history)));
+        detail::write_values(walls, "history", std::span(std::as_const(s.wall_history)));
     }
 
     h5::group x = f.create_group("extras");
@@ -405,6 +407,7 @@ extras read(const std::filesystem::path& path, Sim& sim) {
     typename Sim::state s;
     const auto n = f.attribute<std::size_t>("particle_count");
     const auto pairs = f.attribute<std::size_t>("pair_count");
+    const auto wall_contacts = f.attribute<std::size_t>("wall_contact_count");
     s.step = f.attribute<std::uint64_t>("step");
     s.next_id = f.attribute<std::uint64_t>("next_id");
     s.time = f.attribute<double>("time");
@@ -412,8 +415,8 @@ extras read(const std::filesystem::path& path, Sim& sim) {
 
     const h5::group particles = f.open_group("particles");
     [&]<class... Fs>(type_list<Fs...>) {
-        ((s.particles.template get<Fs>() =
-              detail::read_values<typename Sim::store_type::template value_type<Fs>>(particles, Fs::name, n)),
+        (s.particles.template assign<Fs>(
+             detail::read_values<typename Sim::store_type::template value_type<Fs>>(particles, Fs::name, n)),
          ...);
     }(typename Sim::fields{});
 
@@ -422,17 +425,16 @@ extras read(const std::filesystem::path& path, Sim& sim) {
         throw io_error(file, "/", "read checkpoint", "pair_count " + std::to_string(pairs) + " does not fit a pair list");
     s.pairs.offsets = detail::read_values<std::uint32_t>(contacts, "offsets", n + 1);
     s.pairs.neighbors = detail::read_values<std::uint32_t>(contacts, "neighbors", pairs);
+    if (wall_contacts > std::numeric_limits<std::uint32_t>::max())
+        throw io_error(file, "/", "read checkpoint",
+                       "wall_contact_count " + std::to_string(wall_contacts) + " does not fit a contact list");
+    const h5::group walls = f.open_group("walls");
+    s.wall_contacts.offsets = detail::read_values<std::uint32_t>(walls, "offsets", n + 1);
+    s.wall_contacts.neighbors = detail::read_values<std::uint32_t>(walls, "neighbors", wall_contacts);
     if constexpr (Sim::has_history) {
         using H = typename Sim::history_type;
         s.pair_history = detail::read_values<H>(contacts, "history", pairs);
-        const std::size_t walls = sim.walls().size();
-        if (walls != 0 && n > std::numeric_limits<std::size_t>::max() / walls)
-            throw io_error(file, "/", "read checkpoint", "particle_count " + std::to_string(n) + " is implausible");
-        const std::vector<H> rows = detail::read_values<H>(f.open_group("walls"), "history", walls * n);
-        s.wall_history.assign(walls, std::vector<H>(n));
-        for (std::size_t w = 0; w < walls; ++w)
-            std::copy(rows.begin() + static_cast<std::ptrdiff_t>(w * n), rows.begin() + static_cast<std::ptrdiff_t>((w + 1) * n),
-                      s.wall_history[w].begin());
+        s.wall_history = detail::read_values<H>(walls, "history", wall_contacts);
     }
 
     extras more;

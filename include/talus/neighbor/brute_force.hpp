@@ -1,10 +1,12 @@
 #pragma once
 // The reference neighbour search: every pair is tested, every step. O(N^2); use it to check the
 // others and for scenes of a few hundred particles.
+#include <span>
 #include <vector>
 
+#include "talus/core/execution.hpp"
+#include "talus/core/pair_list.hpp"
 #include "talus/core/vec.hpp"
-#include "talus/neighbor/pair_list.hpp"
 
 namespace talus {
 
@@ -16,14 +18,15 @@ struct brute_force {
         explicit engine(const brute_force&) {}
 
         /// Without a skin the list holds only pairs that touch now, so it is rebuilt every step.
-        bool needs_rebuild(const std::vector<vec<Real, Dim>>&) const { return true; }
+        bool needs_rebuild(std::span<const vec<Real, Dim>>, const execution& = execution{}) const { return true; }
 
-        void build(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r, pair_list& out) {
-            build_with_skin(x, r, Real(0), out);
+        void build(std::span<const vec<Real, Dim>> x, std::span<const Real> r, pair_list& out, const execution& ex = execution{}) {
+            build_with_skin(x, r, Real(0), out, ex);
         }
 
-        static void build_with_skin(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r,
-                                    Real skin, pair_list& out) {
+        /// Serial whatever the thread count: the reference stays the plainest code.
+        static void build_with_skin(std::span<const vec<Real, Dim>> x, std::span<const Real> r, Real skin,
+                                    pair_list& out, const execution& = execution{}) {
             const std::size_t n = x.size();
             out.clear(n);
             for (std::size_t i = 0; i < n; ++i) {

@@ -6,12 +6,15 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "talus/core/error.hpp"
+#include "talus/core/execution.hpp"
 #include "talus/core/vec.hpp"
-#include "talus/neighbor/pair_list.hpp"
+#include "talus/core/pair_list.hpp"
 
 namespace talus {
 
@@ -22,39 +25,39 @@ struct cell_list {
         engine() = default;
         explicit engine(const cell_list&) {}
 
-        bool needs_rebuild(const std::vector<vec<Real, Dim>>&) const { return true; }
+        bool needs_rebuild(std::span<const vec<Real, Dim>>, const execution& = execution{}) const { return true; }
 
-        void build(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r, pair_list& out) {
-            build_with_skin(x, r, Real(0), out);
+        void build(std::span<const vec<Real, Dim>> x, std::span<const Real> r, pair_list& out, const execution& ex = execution{}) {
+            build_with_skin(x, r, Real(0), out, ex);
         }
 
-        /// All pairs with |x_i - x_j| < r_i + r_j + skin, rows sorted.
-        void build_with_skin(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r, Real skin,
-                             pair_list& out) {
+        /// All pairs with |x_i - x_j| < r_i + r_j + skin, rows sorted. The binning is serial (one
+        /// pass); the rows are found in parallel, each by one thread (fill_rows).
+        void build_with_skin(std::span<const vec<Real, Dim>> x, std::span<const Real> r, Real skin, pair_list& out,
+                             const execution& ex = execution{}) {
             const std::size_t n = x.size();
             out.clear(n);
             if (n == 0) return;
             bin(x, r, skin);
-            for (std::size_t i = 0; i < n; ++i) {
+            fill_rows(ex, n, out, row_buffers_, [&](std::size_t i, std::vector<std::uint32_t>& row) {
                 const auto ci = cell_coords(x[i]);
-                const std::size_t row_begin = out.neighbors.size();
+                const std::size_t row_begin = row.size();
                 visit_neighbour_cells(ci, [&](std::size_t cell) {
                     for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
                         const std::uint32_t j = sorted_[k];
                         if (j <= i) continue;
                         const Real cut = r[i] + r[j] + skin;
-                        if ((x[i] - x[j]).squaredNorm() < cut * cut) out.neighbors.push_back(j);
+                        if ((x[i] - x[j]).squaredNorm() < cut * cut) row.push_back(j);
                     }
                 });
-                std::sort(out.neighbors.begin() + static_cast<std::ptrdiff_t>(row_begin), out.neighbors.end());
-                out.offsets.push_back(static_cast<std::uint32_t>(out.neighbors.size()));
-            }
+                std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
+            });
         }
 
         std::size_t cell_count() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
 
     private:
-        void bin(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r, Real skin) {
+        void bin(std::span<const vec<Real, Dim>> x, std::span<const Real> r, Real skin) {
             const std::size_t n = x.size();
             std::array<double, Dim> lo, hi;
             lo.fill(std::numeric_limits<double>::infinity());
@@ -142,6 +145,7 @@ struct cell_list {
         std::array<double, Dim> inverse_width_{};
         std::vector<std::uint32_t> cell_start_, fill_, sorted_;
         std::vector<std::size_t> cell_of_;
+        std::vector<std::vector<std::uint32_t>> row_buffers_;
     };
 };
 

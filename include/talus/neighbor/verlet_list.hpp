@@ -19,11 +19,12 @@
 
 #include "talus/core/concepts.hpp"
 #include "talus/core/error.hpp"
+#include "talus/core/execution.hpp"
+#include "talus/core/pair_list.hpp"
 #include "talus/core/units.hpp"
 #include "talus/core/vec.hpp"
 #include "talus/neighbor/cell_list.hpp"
 #include "talus/neighbor/neighbor_statistics.hpp"
-#include "talus/neighbor/pair_list.hpp"
 
 namespace talus {
 
@@ -38,9 +39,9 @@ struct unlisted_contacts {
 /// judges it) and are not in `previous`. Both lists must number the same particles the same way.
 /// Both have sorted rows of j > i, so each row is one merge: O(pairs), and a distance only for the
 /// pairs `previous` lacks.
-template <class Real, int Dim>
-unlisted_contacts find_unlisted_contacts(const pair_list& previous, const pair_list& current,
-                                         const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r) {
+template <class Positions, class Radii>
+unlisted_contacts find_unlisted_contacts(const pair_list& previous, const pair_list& current, const Positions& x,
+                                         const Radii& r) {
     unlisted_contacts found;
     for (std::size_t i = 0; i < current.particle_count(); ++i) {
         const std::span<const std::uint32_t> before =
@@ -49,7 +50,7 @@ unlisted_contacts find_unlisted_contacts(const pair_list& previous, const pair_l
         for (const std::uint32_t j : current.row(i)) {
             while (a < before.size() && before[a] < j) ++a;
             if (a < before.size() && before[a] == j) continue;
-            const Real sum = r[i] + r[j];
+            const auto sum = r[i] + r[j];
             if ((x[i] - x[j]).squaredNorm() >= sum * sum) continue;
             if (found.count == 0) {
                 found.first_i = static_cast<std::uint32_t>(i);
@@ -92,29 +93,27 @@ struct verlet_list {
         /// True when the particle count changed (at once, whatever check_every) or, on every
         /// check_every-th call since the last build, when some particle has moved more than skin/2.
         /// Called once per step, at the positions the step's forces will be computed at.
-        bool needs_rebuild(const std::vector<vec<Real, Dim>>& x) {
+        bool needs_rebuild(std::span<const vec<Real, Dim>> x, const execution& ex = execution{}) {
             if (x.size() != reference_.size()) return true;
             ++calls_since_build_;
             if (calls_since_build_ % check_every_ != 0) {
                 // The positions of the last force evaluation before a check: a pair that touched
                 // there unlisted certainly went without force. One copy per interval.
-                if ((calls_since_build_ + 1) % check_every_ == 0) positions_before_check_ = x;
+                if ((calls_since_build_ + 1) % check_every_ == 0) positions_before_check_.assign(x.begin(), x.end());
                 return false;
             }
             const Real limit = Real(0.25) * skin_ * skin_; // (skin/2)^2
-            for (std::size_t i = 0; i < x.size(); ++i) {
-                if ((x[i] - reference_[i]).squaredNorm() > limit) {
-                    // Checked every step, the first step past skin/2 is caught and nothing was missed.
-                    if (check_every_ > 1) pending_danger_ = largest_displacement(x);
-                    return true;
-                }
-            }
-            return false;
+            const bool within = parallel_all_of(
+                ex, x.size(), [&](std::size_t i) { return (x[i] - reference_[i]).squaredNorm() <= limit; });
+            if (within) return false;
+            // Checked every step, the first step past skin/2 is caught and nothing was missed.
+            if (check_every_ > 1) pending_danger_ = largest_displacement(x);
+            return true;
         }
 
-        void build(const std::vector<vec<Real, Dim>>& x, const std::vector<Real>& r, pair_list& out) {
-            inner_.build_with_skin(x, r, skin_, out);
-            reference_ = x;
+        void build(std::span<const vec<Real, Dim>> x, std::span<const Real> r, pair_list& out, const execution& ex = execution{}) {
+            inner_.build_with_skin(x, r, skin_, out, ex);
+            reference_.assign(x.begin(), x.end());
             ++builds_;
             calls_since_build_ = 0;
             // Only the build that follows the dangerous check is dangerous: a check that asked for
@@ -132,7 +131,7 @@ struct verlet_list {
         /// at the positions of the call before the check, where the last forces were computed
         /// with `previous`. A pair that first touched in the checking step itself is not one: the
         /// rebuild lists it before its first force.
-        void audit_rebuild(const pair_list& previous, const pair_list& current, const std::vector<Real>& r) {
+        void audit_rebuild(const pair_list& previous, const pair_list& current, std::span<const Real> r) {
             if (!unaudited_danger_) return;
             const danger found = *unaudited_danger_;
             unaudited_danger_.reset();
@@ -160,7 +159,7 @@ struct verlet_list {
         };
 
         // Only on the dangerous path: the message reports the worst particle, not the first found.
-        danger largest_displacement(const std::vector<vec<Real, Dim>>& x) const {
+        danger largest_displacement(std::span<const vec<Real, Dim>> x) const {
             danger worst{0, 0.0, calls_since_build_};
             for (std::size_t i = 0; i < x.size(); ++i) {
                 const double d = std::sqrt(static_cast<double>((x[i] - reference_[i]).squaredNorm()));

@@ -3,6 +3,7 @@
 // sum and the count of the values that fell in it.
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -37,6 +38,19 @@ public:
     }
     const std::vector<std::size_t>& counts() const { return count_; }
     const std::vector<double>& sums() const { return sum_; }
+
+    /// Checkpoints (talus/io/checkpoint.hpp): the sums and counts as `<name>.sums` and
+    /// `<name>.counts` in a program's extras. Any store with set/reals/counts serves.
+    template <class Extras>
+    void checkpoint_save(Extras& out, const std::string& name) const {
+        out.set(name + ".sums", sum_);
+        out.set(name + ".counts", std::vector<std::uint64_t>(count_.begin(), count_.end()));
+    }
+    template <class Extras>
+    void checkpoint_restore(const Extras& in, const std::string& name) {
+        const auto& c = in.counts(name + ".counts");
+        restore(in.reals(name + ".sums"), std::vector<std::size_t>(c.begin(), c.end()));
+    }
 
     /// Puts back the sums and counts saved from sums() and counts() (a checkpoint).
     void restore(std::vector<double> sums, std::vector<std::size_t> counts) {

@@ -30,6 +30,18 @@ public:
 
     /// Puts back a log saved from times() and cumulative_masses() (a checkpoint), bit for bit,
     /// which replaying record() would not be (it re-adds the masses).
+    /// Checkpoints (talus/io/checkpoint.hpp): the events as `<name>.times` and
+    /// `<name>.cumulative_masses` in a program's extras. Any store with set/reals serves.
+    template <class Extras>
+    void checkpoint_save(Extras& out, const std::string& name) const {
+        out.set(name + ".times", times_);
+        out.set(name + ".cumulative_masses", cumulative_);
+    }
+    template <class Extras>
+    void checkpoint_restore(const Extras& in, const std::string& name) {
+        restore(in.reals(name + ".times"), in.reals(name + ".cumulative_masses"));
+    }
+
     void restore(std::vector<double> times, std::vector<double> cumulative) {
         if (times.size() != cumulative.size())
             throw invalid_parameter("mass_flow_log", "mass_flow_log: " + std::to_string(times.size()) + " times and " +

@@ -20,6 +20,10 @@ struct normal_result {
     Real force;          ///< signed magnitude along the normal, damping included (> 0 repels)
     Real stiffness;      ///< dF/d(delta): the contact's normal stiffness S_n
     Real contact_radius; ///< a = sqrt(R* delta)
+    /// sqrt(S_n m*), the root that viscous damping scales with. A tangential part whose stiffness is
+    /// a fixed multiple of S_n for a given pair of materials (Mindlin: k_t / S_n = 4 G* / E*; the
+    /// linear law: its stiffness ratio) damps with a constant times this root instead of its own.
+    Real damping_scale;
 };
 
 /// The force on i: the total, and its tangential part (which alone makes torque).

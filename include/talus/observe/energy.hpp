@@ -1,0 +1,102 @@
+#pragma once
+// Whole-scene observables: kinetic and elastic energy, linear momentum, mass. Each is a plain
+// function of the particles (and, for the elastic energy, of the contacts), summed serially in
+// index order in double: the same value for any thread count.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "talus/core/contact_kinematics.hpp"
+#include "talus/core/fields.hpp"
+#include "talus/core/pair_list.hpp"
+#include "talus/core/units.hpp"
+#include "talus/core/vec.hpp"
+#include "talus/core/wall_contact.hpp"
+
+namespace talus::observe {
+
+/// Translational plus rotational kinetic energy.
+template <class Store>
+units::energy kinetic_energy(const Store& s) {
+    const auto v = s.template get<field::velocity>();
+    const auto m = s.template get<field::mass>();
+    double e = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * static_cast<double>(m[i]) * static_cast<double>(v[i].squaredNorm());
+    if constexpr (Store::template has<field::angular_velocity>) {
+        const auto w = s.template get<field::angular_velocity>();
+        const auto I = s.template get<field::inertia>();
+        for (std::size_t i = 0; i < s.size(); ++i) e += 0.5 * static_cast<double>(I[i]) * static_cast<double>(squared_norm(w[i]));
+    }
+    return units::energy::from_value(e);
+}
+
+/// Total linear momentum.
+template <class Store>
+std::array<units::momentum, Store::dim> momentum(const Store& s) {
+    constexpr int D = Store::dim;
+    const auto v = s.template get<field::velocity>();
+    const auto m = s.template get<field::mass>();
+    std::array<double, D> p{};
+    for (std::size_t i = 0; i < s.size(); ++i)
+        for (int d = 0; d < D; ++d) p[static_cast<std::size_t>(d)] += static_cast<double>(m[i]) * static_cast<double>(v[i][d]);
+    std::array<units::momentum, D> out;
+    for (std::size_t d = 0; d < static_cast<std::size_t>(D); ++d) out[d] = units::momentum::from_value(p[d]);
+    return out;
+}
+
+template <class Store>
+units::mass total_mass(const Store& s) {
+    double sum = 0;
+    for (const auto m : s.template get<field::mass>()) sum += static_cast<double>(m);
+    return units::mass::from_value(sum);
+}
+
+/// Elastic energy stored in the pair contacts of `pairs` and the wall contacts of `wall_list`,
+/// with the history aligned to each (empty spans for a law without history).
+template <class Law, class Store, class Walls, class Params, class History>
+double elastic_energy(const Store& s, const pair_list& pairs, std::span<const History> pair_history,
+                      const Params& pair_params, const Walls& walls, const std::vector<Params>& wall_params,
+                      const pair_list& wall_list, std::span<const History> wall_history) {
+    using Real = typename Store::real_type;
+    constexpr int D = Store::dim;
+    using vector = vec<Real, D>;
+    constexpr bool has_history = !std::is_empty_v<History>;
+    const History none{};
+    auto history = [&](std::span<const History> h, std::size_t k) -> const History& {
+        if constexpr (has_history) {
+            return h[k];
+        } else {
+            return none;
+        }
+    };
+    double e = 0;
+    const auto x = s.template get<field::position>();
+    const auto r = s.template get<field::radius>();
+    const auto m = s.template get<field::mass>();
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+            const std::uint32_t j = pairs.neighbors[k];
+            const Real overlap = r[i] + r[j] - (x[i] - x[j]).norm();
+            if (!(overlap > 0)) continue;
+            const contact_kinematics<Real, D> kin{vector::Zero(), overlap, vector::Zero(), r[i] * r[j] / (r[i] + r[j]),
+                                                  m[i] * m[j] / (m[i] + m[j])};
+            e += static_cast<double>(Law::elastic_energy(pair_params, kin, history(pair_history, k)));
+        }
+    }
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        for (std::uint32_t k = wall_list.offsets[i]; k < wall_list.offsets[i + 1]; ++k) {
+            const std::uint32_t id = wall_list.neighbors[k];
+            walls.visit(id, [&](const auto& wall) {
+                const wall_contact<Real, D> c = wall.contact(x[i], r[i]);
+                if (!(c.overlap > 0)) return;
+                const contact_kinematics<Real, D> kin{c.normal, c.overlap, vector::Zero(), c.effective_radius, m[i]};
+                e += static_cast<double>(Law::elastic_energy(wall_params[id], kin, history(wall_history, k)));
+            });
+        }
+    }
+    return e;
+}
+
+} // namespace talus::observe

@@ -1,0 +1,347 @@
+#pragma once
+// The step pipeline: the stages of one DEM time step as functions of a run_state, composed at
+// compile time from the policies. A step is, in this order:
+//
+//   integrate_before_forces   Integrator::pre_force          (kick, drift)
+//   update_neighbors          the search's rebuild test; rebuild, history remap, wall candidates
+//   compute_forces            clear_forces, apply_body_forces, apply_pair_forces, apply_wall_forces
+//   integrate_after_forces    Integrator::post_force         (kick)
+//   advance_clock             step + 1, time
+//   (checks)                  the watchdog and the others in talus/check/
+//
+// The simulation facade (simulation.hpp) runs exactly this sequence with the checks. A program
+// that drives its own loop calls the same functions, and may put a force stage of its own
+// between compute_forces and integrate_after_forces (docs/design.md has an example and the table
+// of the fields each stage reads and writes). Each stage runs on pipeline::threads() threads and
+// gives the same bits for any count.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "talus/boundary/boundary_set.hpp"
+#include "talus/check/resolution_check.hpp"
+#include "talus/check/watchdog.hpp"
+#include "talus/contact/contact_kernel.hpp"
+#include "talus/core/concepts.hpp"
+#include "talus/core/error.hpp"
+#include "talus/core/execution.hpp"
+#include "talus/core/field_access.hpp"
+#include "talus/core/fields.hpp"
+#include "talus/core/index_map.hpp"
+#include "talus/core/pair_history.hpp"
+#include "talus/core/particles.hpp"
+#include "talus/core/type_list.hpp"
+#include "talus/core/vec.hpp"
+#include "talus/neighbor/neighbor_statistics.hpp"
+#include "talus/pipeline/state.hpp"
+
+namespace talus {
+
+/// What update_neighbors did.
+enum class neighbor_update { kept, rebuilt };
+
+template <class Dim, class Real, class Law, class Neighbor, class Integrator, class Boundaries, class... BodyForces>
+class pipeline;
+
+template <int D, class Real, class Law, class Neighbor, class Integrator, template <class, int> class... Walls,
+          class... BodyForces>
+class pipeline<dim<D>, Real, Law, Neighbor, Integrator, boundary_set<Walls...>, BodyForces...> {
+    static_assert(valid_real<Real>, "Real must be float or double");
+    static_assert(contact_law<Law, Real, D>,
+                  "the contact law does not model talus::contact_law (see docs/concepts.md)");
+    static_assert(neighbor_search<Neighbor, Real, D>,
+                  "the neighbour search does not model talus::neighbor_search (see docs/concepts.md)");
+    static_assert(integrator<Integrator, Real, D, Law::needs_rotation>,
+                  "the integrator does not model talus::integrator (see docs/concepts.md)");
+    static_assert(!Law::needs_rotation || Integrator::supports_rotation,
+                  "the contact law applies torque but the integrator has no rotational state");
+    static_assert((boundary<Walls<Real, D>, Real, D> && ...),
+                  "a wall shape of the boundary_set does not model talus::boundary (see docs/concepts.md)");
+    static_assert((body_force<BodyForces, Real, D> && ...),
+                  "a body force does not model talus::body_force (see docs/concepts.md)");
+
+public:
+    using real_type = Real;
+    static constexpr int dimension = D;
+    static constexpr bool rotating = Law::needs_rotation;
+    using law_type = Law;
+    using history_type = typename Law::template history_type<Real, D>;
+    static constexpr bool has_history = !std::is_empty_v<history_type>;
+    using vector = vec<Real, D>;
+    using spin = angular<Real, D>;
+    using walls_type = typename boundary_set<Walls...>::template bound<Real, D>;
+    using kernel = contact_kernel<Law, Real, D>;
+    using params_type = typename Law::template params<Real>;
+    using neighbor_engine = typename Neighbor::template engine<Real, D>;
+    using watchdog_type = check::watchdog<Real, D, rotating>;
+
+    /// Each stage's declared field access (docs/design.md tabulates them).
+    using pre_force_access = typename Integrator::template pre_force_access<rotating>;
+    using post_force_access = typename Integrator::template post_force_access<rotating>;
+    using force_access = typename kernel::access;
+    using clear_access = std::conditional_t<rotating, field_access<reads<>, writes<field::force, field::torque>>,
+                                            field_access<reads<>, writes<field::force>>>;
+    using neighbor_access = field_access<reads<field::position, field::radius>, writes<>>;
+    using watchdog_access = typename watchdog_type::access;
+
+    /// The particle store holds the union of the fields the stages declare, and nothing else.
+    using fields = fields_of<field_access<reads<field::id>, writes<>>, pre_force_access, neighbor_access, clear_access,
+                             typename BodyForces::access..., force_access, post_force_access, watchdog_access>;
+    using store_type = particle_store<Real, D, fields>;
+    using state_type = run_state<store_type, history_type>;
+
+    /// `dt`: the time step; `pair_params`: the particle-particle constants of the law;
+    /// `resolution`: the float-resolution check run at each rebuild.
+    pipeline(const Neighbor& search, Real dt, const params_type& pair_params, check::resolution_check resolution,
+             BodyForces... body_forces)
+        : dt_(dt), pair_params_(pair_params), neighbor_(search), resolution_(resolution), body_forces_(body_forces...),
+          body_constants_(body_forces.template prepare<Real, D>()...) {}
+
+    // ---- configuration ------------------------------------------------------------------------
+
+    Real time_step() const { return dt_; }
+    /// Threads for every stage; the results do not depend on it.
+    int threads() const { return execution_.threads; }
+    void set_threads(int n) {
+        require(n >= 1, "threads", n, "", ">= 1");
+        execution_.threads = n;
+    }
+    const execution& exec() const { return execution_; }
+    /// Loops over fewer items run on one thread (execution::min_parallel_items).
+    void set_min_parallel_items(std::size_t n) { execution_.min_parallel_items = n; }
+
+    /// Adds a wall with its law constants; returns its id. The state's wall candidates are then
+    /// stale: call rebuild_neighbors before the next force evaluation.
+    template <class Wall>
+    std::uint32_t add_wall(const Wall& w, const params_type& params) {
+        const std::uint32_t id = walls_.add(w);
+        wall_params_.push_back(params);
+        return id;
+    }
+    walls_type& walls() { return walls_; }
+    const walls_type& walls() const { return walls_; }
+    const std::vector<params_type>& wall_params() const { return wall_params_; }
+    const params_type& pair_params() const { return pair_params_; }
+
+    // ---- the stages ---------------------------------------------------------------------------
+
+    /// Integrator::pre_force: for velocity Verlet the first half kick and the drift.
+    void integrate_before_forces(state_type& s) const {
+        Integrator::pre_force(view_of<pre_force_access>(s.particles), dt_, execution_);
+    }
+
+    /// Rebuilds the pair list and the wall candidates when the search asks for it (or when the
+    /// particle count no longer matches the list), carrying the contact history over.
+    neighbor_update update_neighbors(state_type& s) {
+        const auto x = std::as_const(s.particles).template get<field::position>();
+        if (s.pairs.particle_count() != s.particles.size() || s.wall_contacts.particle_count() != s.particles.size()) {
+            rebuild_neighbors(s);
+            return neighbor_update::rebuilt;
+        }
+        if (!neighbor_.needs_rebuild(x, execution_)) {
+            if (walls_checked_apart() && walls_strayed(x)) relist_walls(s);
+            return neighbor_update::kept;
+        }
+        rebuild_neighbors(s);
+        // Only here are the replaced list (now in spare_pairs_) and the new one lists of the same
+        // particles in the same numbering, so a search may compare them to find contacts it missed
+        // (verlet_list with check_every > 1); a simulation_error it throws fails the step.
+        if constexpr (requires(neighbor_engine& e, const pair_list& p, std::span<const Real> r) {
+                          e.audit_rebuild(p, p, r);
+                      }) {
+            neighbor_.audit_rebuild(spare_pairs_, s.pairs, std::as_const(s.particles).template get<field::radius>());
+        }
+        return neighbor_update::rebuilt;
+    }
+
+    /// Lists the pairs and the wall candidates afresh, whatever the search says: after particles
+    /// were added, removed (`map`: old index -> new index) or moved by hand. History follows.
+    void rebuild_neighbors(state_type& s, const index_map& map = {}) {
+        const store_type& p = s.particles;
+        const auto x = p.template get<field::position>();
+        const auto r = p.template get<field::radius>();
+        resolution_.check(p, min_radius(p));
+        neighbor_.build(x, r, spare_pairs_, execution_);
+        if constexpr (has_history)
+            remap_history(s.pair_history, s.pairs, spare_pairs_, map, row_entries::particles, execution_, spare_history_);
+        std::swap(s.pairs, spare_pairs_);
+        list_walls_into(s, map);
+        ++list_generation_;
+        ++builds_;
+    }
+
+    /// Sets every force (and torque) to zero.
+    void clear_forces(state_type& s) const {
+        const auto view = view_of<clear_access>(s.particles);
+        const auto f = view.template get<field::force>();
+        std::fill(f.begin(), f.end(), vector::Zero());
+        if constexpr (rotating) {
+            const auto t = view.template get<field::torque>();
+            std::fill(t.begin(), t.end(), zero_value<spin>());
+        }
+    }
+
+    /// Adds each body force, in the order the pipeline's BodyForces are listed.
+    void apply_body_forces(state_type& s) const {
+        [&]<std::size_t... I>(std::index_sequence<I...>) {
+            (std::get<I>(body_forces_)
+                 .apply(view_of<typename BodyForces::access>(s.particles), std::get<I>(body_constants_), execution_),
+             ...);
+        }(std::index_sequence_for<BodyForces...>{});
+    }
+
+    /// Adds the particle-particle forces. `dt` advances the history (the tangential springs);
+    /// 0 evaluates the forces without stretching them further.
+    void apply_pair_forces(state_type& s, Real dt) {
+        kernel::pair_forces(view_of<force_access>(s.particles), s.pairs, std::span<history_type>(s.pair_history),
+                            pair_params_, dt, execution_, pair_scratch_, list_generation_);
+    }
+
+    /// Adds the particle-wall forces of each particle's candidate walls.
+    void apply_wall_forces(state_type& s, Real dt) const {
+        kernel::wall_forces(view_of<force_access>(s.particles), walls_, s.wall_contacts,
+                            std::span<history_type>(s.wall_history), wall_params_, dt, execution_);
+    }
+
+    /// clear_forces, apply_body_forces, apply_pair_forces and apply_wall_forces, at time step dt.
+    void compute_forces(state_type& s, Real dt) {
+        clear_forces(s);
+        apply_body_forces(s);
+        apply_pair_forces(s, dt);
+        apply_wall_forces(s, dt);
+    }
+    void compute_forces(state_type& s) { compute_forces(s, dt_); }
+
+    /// Integrator::post_force: for velocity Verlet the second half kick.
+    void integrate_after_forces(state_type& s) const {
+        Integrator::post_force(view_of<post_force_access>(s.particles), dt_, execution_);
+    }
+
+    /// One step done: the step count and the time.
+    void advance_clock(state_type& s) const {
+        ++s.step;
+        s.time = static_cast<double>(s.step) * static_cast<double>(dt_);
+    }
+
+    /// The stages of one step in order, with `extra(state)` between the forces and the last
+    /// kick: a user's force stage. The checks are the caller's (simulation::step runs them).
+    template <class ExtraForces>
+    void advance(state_type& s, ExtraForces&& extra) {
+        integrate_before_forces(s);
+        update_neighbors(s);
+        compute_forces(s);
+        extra(s);
+        integrate_after_forces(s);
+        advance_clock(s);
+    }
+    void advance(state_type& s) {
+        advance(s, [](state_type&) {});
+    }
+
+    // ---- what the search did ------------------------------------------------------------------
+
+    /// How often the lists were built and, for a search that reports them (verlet_list), its
+    /// dangerous builds and missed contacts (zero for the others, which cannot miss a contact).
+    neighbor_search_statistics neighbor_statistics() const {
+        if constexpr (requires(const neighbor_engine& e) {
+                          { e.statistics() } -> std::same_as<neighbor_search_statistics>;
+                      }) {
+            return neighbor_.statistics();
+        } else {
+            return {builds_, 0, 0};
+        }
+    }
+    const neighbor_engine& search() const { return neighbor_; }
+    /// The reach of the wall candidates: the search's skin (0 for a search without one).
+    Real search_skin() const {
+        if constexpr (requires(const neighbor_engine& e) {
+                          { e.skin() } -> std::convertible_to<Real>;
+                      }) {
+            return neighbor_.skin();
+        } else {
+            return Real(0);
+        }
+    }
+
+    /// Bytes held by the pipeline's scratch (spare lists, threaded buffers), for memory accounting.
+    std::size_t scratch_bytes() const {
+        auto list_bytes = [](const pair_list& l) { return (l.offsets.capacity() + l.neighbors.capacity()) * sizeof(std::uint32_t); };
+        std::size_t b = list_bytes(spare_pairs_) + list_bytes(spare_walls_) + spare_history_.capacity() * sizeof(history_type);
+        b += pair_scratch_.contributions.capacity() * sizeof(typename kernel::pair_contribution);
+        b += (pair_scratch_.transposed.offsets.capacity() + pair_scratch_.transposed.entries.capacity()) * sizeof(std::uint32_t);
+        for (const auto& r : row_scratch_) b += r.capacity() * sizeof(std::uint32_t);
+        return b;
+    }
+
+    /// Lists each particle's candidate walls afresh (the pair list is kept), history following.
+    void relist_walls(state_type& s) { list_walls_into(s, {}); }
+
+    static Real min_radius(const store_type& p) {
+        Real m = std::numeric_limits<Real>::infinity();
+        for (const Real r : p.template get<field::radius>()) m = std::min(m, r);
+        return m;
+    }
+
+private:
+    void list_walls_into(state_type& s, const index_map& map) {
+        const store_type& p = s.particles;
+        const auto x = p.template get<field::position>();
+        kernel::list_walls(x, p.template get<field::radius>(), walls_, search_skin(), spare_walls_, execution_,
+                           row_scratch_);
+        if constexpr (has_history)
+            remap_history(s.wall_history, s.wall_contacts, spare_walls_, map, row_entries::walls, execution_,
+                          spare_history_);
+        std::swap(s.wall_contacts, spare_walls_);
+        if (walls_checked_apart()) wall_reference_.assign(x.begin(), x.end());
+    }
+
+    /// Whether the wall candidates need a displacement check of their own: a search that checks
+    /// its displacements only every few steps (verlet_list::check_every > 1) may let a particle
+    /// move past skin/2 unlisted, and a wall it then reaches unlisted would let it through.
+    /// Checked every step, the wall list is rebuilt with the pair list and needs nothing more.
+    bool walls_checked_apart() const {
+        if constexpr (requires(const neighbor_engine& e) {
+                          { e.check_every() } -> std::convertible_to<std::uint32_t>;
+                      }) {
+            return neighbor_.check_every() > 1;
+        } else {
+            return false;
+        }
+    }
+    /// Some particle moved more than skin/2 since the wall candidates were listed.
+    bool walls_strayed(std::span<const vector> x) const {
+        if (wall_reference_.size() != x.size()) return true;
+        const Real half = Real(0.5) * search_skin();
+        return !parallel_all_of(execution_, x.size(),
+                                [&](std::size_t i) { return (x[i] - wall_reference_[i]).squaredNorm() <= half * half; });
+    }
+
+    Real dt_;
+    params_type pair_params_;
+    neighbor_engine neighbor_;
+    check::resolution_check resolution_;
+    walls_type walls_;
+    std::vector<params_type> wall_params_;
+    [[no_unique_address]] std::tuple<BodyForces...> body_forces_;
+    /// Each body force's per-run constant (gravity: its acceleration vector), computed once.
+    [[no_unique_address]] std::tuple<std::remove_cvref_t<decltype(std::declval<const BodyForces&>().template prepare<Real, D>())>...>
+        body_constants_;
+    execution execution_{};
+    // Scratch kept between steps so that rebuilds and the threaded pair loop do not allocate.
+    pair_list spare_pairs_, spare_walls_;
+    std::vector<history_type> spare_history_;
+    std::vector<std::vector<std::uint32_t>> row_scratch_;
+    /// Positions at the last wall listing, kept only when walls_checked_apart().
+    std::vector<vector> wall_reference_;
+    typename kernel::pair_scratch pair_scratch_;
+    std::uint64_t list_generation_ = 0;
+    std::uint64_t builds_ = 0;
+};
+
+} // namespace talus

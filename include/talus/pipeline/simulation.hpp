@@ -1,0 +1,558 @@
+#pragma once
+// A DEM simulation composed from policies:
+//   simulation<dim<D>, Real, ContactLaw, NeighborSearch, Integrator, boundary_set<Walls...>, BodyForces...>
+// The convenient facade over the step pipeline (pipeline.hpp) and the checkers (talus/check/):
+// it owns one run_state, builds the scene with units, runs the stages in order with the checks
+// around them, and keeps what a program would otherwise have to track itself: whether the lists
+// and the forces still describe the particles after a change made between steps.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include "talus/check/placement_check.hpp"
+#include "talus/check/resolution_check.hpp"
+#include "talus/check/rollback.hpp"
+#include "talus/check/time_step_guard.hpp"
+#include "talus/check/watchdog.hpp"
+#include "talus/core/error.hpp"
+#include "talus/core/execution.hpp"
+#include "talus/core/fields.hpp"
+#include "talus/core/material.hpp"
+#include "talus/core/time_step.hpp"
+#include "talus/core/type_list.hpp"
+#include "talus/core/units.hpp"
+#include "talus/core/vec.hpp"
+#include "talus/observe/energy.hpp"
+#include "talus/pipeline/pipeline.hpp"
+
+namespace talus {
+
+template <class Dim, class Real, class Law, class Neighbor, class Integrator, class Boundaries, class... BodyForces>
+class simulation {
+public:
+    using pipeline_type = pipeline<Dim, Real, Law, Neighbor, Integrator, Boundaries, BodyForces...>;
+    using real_type = Real;
+    static constexpr int dimension = pipeline_type::dimension;
+    static constexpr bool rotating = pipeline_type::rotating;
+    using law_type = Law;
+    using history_type = typename pipeline_type::history_type;
+    static constexpr bool has_history = pipeline_type::has_history;
+    using vector = typename pipeline_type::vector;
+    using spin = typename pipeline_type::spin;
+    using walls_type = typename pipeline_type::walls_type;
+    using kernel = typename pipeline_type::kernel;
+    using fields = typename pipeline_type::fields;
+    using store_type = typename pipeline_type::store_type;
+    using neighbor_engine = typename pipeline_type::neighbor_engine;
+    /// The whole dynamic state of a run (pipeline/state.hpp): what snapshot_state() copies and
+    /// restore_state() puts back. The walls, materials and settings are the scene's configuration.
+    using state = typename pipeline_type::state_type;
+
+private:
+    static constexpr int D = dimension;
+
+public:
+    /// An axis-aligned box the particles must stay in (see settings::domain).
+    struct domain_box {
+        units::length_vector<D> lower;
+        units::length_vector<D> upper;
+    };
+
+    /// Everything a scene states once. Physical values carry units. docs/robustness.md describes
+    /// the checks below and what each costs.
+    struct settings {
+        material particle_material;
+        interaction particle_particle;
+        units::time time_step = units::time::from_value(0.0);
+        /// The run refuses a time step above this fraction of the smallest particle's Rayleigh time.
+        double max_rayleigh_fraction = 0.5;
+        Law contact_law{};
+        Neighbor neighbor_search{};
+        /// Threads for every stage (default: OpenMP's team size, that is OMP_NUM_THREADS or all
+        /// cores). The results are bit for bit the same for any count; a build without OpenMP
+        /// runs every count on one thread.
+        int threads = execution::available_threads();
+        /// Placement check, before the first step and, for spheres added later, before the next
+        /// one: two spheres may overlap by at most this fraction of the smaller radius, a sphere
+        /// and a wall by at most this fraction of the sphere's radius (a sphere whose centre lies
+        /// beyond a wall overlaps it by more than its radius). Infinity switches the check off.
+        double initial_overlap_tolerance = 0.05;
+        /// The watchdog: after every step, every position, velocity and angular velocity must be
+        /// finite and inside `domain`, and (if max_step_fraction is finite) no sphere may be fast
+        /// enough to travel more than max_step_fraction of its radius in one step. One O(N) pass.
+        bool watchdog = true;
+        /// The box the particles must stay in; none: positions need only be finite.
+        std::optional<domain_box> domain{};
+        /// |v| dt <= max_step_fraction * r for every sphere: a faster one can pass through another
+        /// in a few steps (tunnel). Off (infinity) by default, as planes stop any speed; 0.5 is
+        /// a good value for scenes with fast particle-particle impacts.
+        double max_step_fraction = std::numeric_limits<double>::infinity();
+        /// Positions must resolve this fraction of the smallest radius: max|x_d| * epsilon(Real)
+        /// <= fraction * r_min, checked at every neighbour rebuild (float far from the origin).
+        double position_resolution_fraction = 0.01;
+        /// Called when a step fails (the watchdog, a neighbour search), with the simulation
+        /// restored to its state before that step, before the simulation_error is thrown: the
+        /// place to write the last good state. Setting it makes every step keep a copy of the state.
+        std::function<void(const simulation&, const simulation_error&)> on_failure{};
+    };
+
+    /// Initial state of one sphere (in 2D: a disc carrying the mass and inertia of a sphere).
+    struct sphere {
+        units::length_vector<D> position;
+        units::length radius;
+        units::velocity_vector<D> velocity{};
+        std::conditional_t<D == 2, units::angular_velocity, std::array<units::angular_velocity, 3>> angular_velocity{};
+        /// Defaults to the particle material's density.
+        std::optional<units::mass_density> density{};
+    };
+
+    explicit simulation(const settings& s, BodyForces... body_forces)
+        : settings_(validated(s)), pipeline_(s.neighbor_search, static_cast<Real>(s.time_step.value()),
+                                             s.contact_law.template pair_params<Real>(s.particle_material, s.particle_material,
+                                                                                      s.particle_particle),
+                                             check::resolution_check(s.position_resolution_fraction), body_forces...),
+          guard_(s.time_step.value(), static_cast<double>(static_cast<Real>(s.time_step.value())), s.max_rayleigh_fraction),
+          placement_(s.initial_overlap_tolerance), watchdog_(make_watchdog(s)) {
+        pipeline_.set_threads(s.threads);
+        rollback_.arm(static_cast<bool>(s.on_failure));
+    }
+
+    // ---- building the scene -------------------------------------------------------------------
+
+    /// Adds one sphere and returns its index. Its density sets its mass (4/3 pi r^3 rho) and inertia (2/5 m r^2).
+    std::size_t add_sphere(const sphere& p) {
+        const double r = p.radius.value();
+        require(r > 0 && std::isfinite(r), "sphere.radius", r, "m", "finite and > 0 m");
+        const units::mass_density rho = p.density.value_or(settings_.particle_material.density);
+        require(rho.value() > 0 && std::isfinite(rho.value()), "sphere.density", rho.value(), "kg/m^3",
+                "finite and > 0 kg/m^3");
+        for (std::size_t d = 0; d < D; ++d) {
+            require(std::isfinite(p.position[d].value()), "sphere.position[" + std::to_string(d) + "]",
+                    p.position[d].value(), "m", "finite");
+            require(std::isfinite(p.velocity[d].value()), "sphere.velocity[" + std::to_string(d) + "]",
+                    p.velocity[d].value(), "m/s", "finite");
+        }
+        const double m = 4.0 / 3.0 * std::numbers::pi * r * r * r * rho.value();
+        store_type& store = state_.particles;
+        const std::size_t i = store.push_back_zero();
+        store.template get<field::id>()[i] = state_.next_id++;
+        store.template get<field::radius>()[i] = static_cast<Real>(r);
+        store.template get<field::mass>()[i] = static_cast<Real>(m);
+        for (int d = 0; d < D; ++d) {
+            store.template get<field::position>()[i][d] = static_cast<Real>(p.position[static_cast<std::size_t>(d)].value());
+            store.template get<field::velocity>()[i][d] = static_cast<Real>(p.velocity[static_cast<std::size_t>(d)].value());
+        }
+        if constexpr (rotating) {
+            store.template get<field::inertia>()[i] = static_cast<Real>(0.4 * m * r * r);
+            if constexpr (D == 2) {
+                store.template get<field::angular_velocity>()[i] = static_cast<Real>(p.angular_velocity.value());
+            } else {
+                for (int d = 0; d < 3; ++d)
+                    store.template get<field::angular_velocity>()[i][d] =
+                        static_cast<Real>(p.angular_velocity[static_cast<std::size_t>(d)].value());
+            }
+        }
+        const double t_r = rayleigh_time(p.radius, rho, settings_.particle_material).value();
+        state_.min_rayleigh_time = std::min(state_.min_rayleigh_time, t_r);
+        structure_changed();
+        return i;
+    }
+
+    /// Adds a wall of one of the boundary_set's shapes, with its own material and interaction.
+    template <class Wall>
+    std::uint32_t add_wall(const Wall& w, const material& wall_material, const interaction& particle_wall) {
+        const std::string who = "wall " + std::to_string(pipeline_.walls().size());
+        wall_material.validate(who + " material", false);
+        particle_wall.validate(who + " interaction");
+        const std::uint32_t id = pipeline_.add_wall(
+            w, settings_.contact_law.template pair_params<Real>(settings_.particle_material, wall_material, particle_wall));
+        lists_ = list_status::stale;
+        forces_ = force_status::stale;
+        return id;
+    }
+
+    /// Removes the particles for which pred(index) is true; returns how many were removed. The
+    /// surviving particles keep their order and their contact history.
+    template <class Pred>
+    std::size_t remove_if(Pred&& pred) {
+        store_type& store = state_.particles;
+        std::vector<char> keep(store.size());
+        std::size_t removed = 0;
+        for (std::size_t i = 0; i < store.size(); ++i) {
+            keep[i] = !pred(i);
+            removed += !keep[i];
+        }
+        if (removed == 0) return 0;
+        std::size_t checked = 0;
+        for (std::size_t i = 0; i < placement_.first_unchecked() && i < keep.size(); ++i) checked += keep[i] != 0;
+        placement_.renumbered(checked);
+        const index_map map = store.compact(keep);
+        pipeline_.rebuild_neighbors(state_, map);
+        lists_ = list_status::current;
+        // The forces were compacted with the particles and stay those of the last step: removing
+        // a particle between steps does not change what acted on the others during that step.
+        return removed;
+    }
+
+    /// Runs the placement check now on the spheres added since the last check (it runs anyway
+    /// before the next step); insertion calls it on what it placed.
+    void check_placement() {
+        if (!placement_.pending(state_.particles.size())) return;
+        make_lists_current();
+        placement_.check(state_.particles, state_.pairs, pipeline_.walls());
+    }
+
+    // ---- running ------------------------------------------------------------------------------
+
+    /// One time step. Throws invalid_parameter for a scene that must not run (time step, placement)
+    /// and simulation_error when the step fails (the watchdog, the neighbour search); see
+    /// settings::on_failure for the state the simulation is left in.
+    void step() {
+        step([](state&) {});
+    }
+
+    /// One time step with a force stage of the caller's: extra(state) runs after the library's
+    /// forces and before the last half kick, at every force evaluation (also the one that
+    /// precedes the first step). It adds to state.particles' force (and torque) fields.
+    template <class ExtraForces>
+    void step(ExtraForces&& extra) {
+        guard_.check(state_.min_rayleigh_time);
+        rollback_.save([&](state& copy) { snapshot_state(copy); });
+        const std::uint64_t this_step = state_.step + 1;
+        std::optional<std::string> problem;
+        try {
+            if (forces_ == force_status::stale) refresh_forces(extra);
+            check_placement();
+            pipeline_.integrate_before_forces(state_);
+            if (lists_ == list_status::stale) {
+                make_lists_current(); // after a restore: the search's own reference is of another run
+            } else {
+                pipeline_.update_neighbors(state_);
+            }
+            pipeline_.compute_forces(state_);
+            extra(state_);
+            pipeline_.integrate_after_forces(state_);
+            pipeline_.advance_clock(state_);
+        } catch (const simulation_error& e) {
+            problem = e.what();
+        }
+        if (!problem && settings_.watchdog) problem = watchdog_.check(state_.particles, pipeline_.exec());
+        if (problem) fail(this_step, *problem);
+    }
+
+    void run_steps(std::uint64_t n) {
+        for (std::uint64_t k = 0; k < n; ++k) step();
+    }
+
+    /// Runs for a duration (rounded to whole steps).
+    void run_for(units::time duration) {
+        const double t = duration.value();
+        require(t >= 0 && std::isfinite(t), "duration", t, "s", "finite and >= 0 s");
+        run_steps(static_cast<std::uint64_t>(std::llround(t / static_cast<double>(pipeline_.time_step()))));
+    }
+
+    // ---- the parts, for programs that drive the stages themselves ------------------------------
+
+    /// The stages (pipeline.hpp) and the state they advance. A program that runs its own loop
+    /// calls the pipeline's stages on run_state() and the checks it wants; after changing the
+    /// particles by hand it calls structure_changed() as with the facade's own loop.
+    pipeline_type& stages() { return pipeline_; }
+    const pipeline_type& stages() const { return pipeline_; }
+    state& run_state() { return state_; }
+    const state& run_state() const { return state_; }
+    /// Threads for every stage; the results do not depend on it.
+    void set_threads(int n) { pipeline_.set_threads(n); }
+    int threads() const { return pipeline_.threads(); }
+
+    // ---- observing ----------------------------------------------------------------------------
+
+    std::size_t particle_count() const { return state_.particles.size(); }
+    std::uint64_t step_count() const { return state_.step; }
+    units::time time() const { return units::time::from_value(state_.time); }
+    units::time time_step() const { return units::time::from_value(static_cast<double>(pipeline_.time_step())); }
+    /// The Rayleigh time of the most restrictive particle (infinite with no particles).
+    units::time min_rayleigh_time() const { return units::time::from_value(state_.min_rayleigh_time); }
+
+    const store_type& particles() const { return state_.particles; }
+    /// Direct access to the state. After changing positions or radii call structure_changed().
+    store_type& particles() { return state_.particles; }
+    walls_type& walls() { return pipeline_.walls(); }
+    const walls_type& walls() const { return pipeline_.walls(); }
+    const pair_list& pairs() const { return state_.pairs; }
+    /// The contact history, one entry per entry of pairs() (empty for a law without history).
+    std::span<const history_type> history() const { return state_.pair_history; }
+    const settings& config() const { return settings_; }
+    /// How often the neighbour search built its list since the simulation was constructed and, for
+    /// a search that reports them (verlet_list), its dangerous builds and missed contacts (zero for
+    /// the others, which rebuild every step and cannot miss a contact).
+    neighbor_search_statistics neighbor_statistics() const { return pipeline_.neighbor_statistics(); }
+
+    // ---- saving and restoring the state (checkpoints: talus/io/checkpoint.hpp) -----------------
+
+    /// A copy of the whole dynamic state.
+    state snapshot_state() const { return state_; }
+    /// The same into `out`, reusing its storage (cheap enough to do every step).
+    void snapshot_state(state& out) const { out = state_; }
+
+    /// Puts a state back, after checking that it fits this scene (every field one value per
+    /// particle, well-formed pair and wall-contact lists, history aligned with each, finite
+    /// values, positive radii, masses and inertias, unique ids below next_id); throws
+    /// invalid_parameter naming what does not fit and leaves the simulation unchanged.
+    /// The run continues bit for bit as the one the state was taken from: the stored forces are
+    /// those the next step starts from, and the lists are rebuilt before the next force
+    /// evaluation. A rebuilt list holds every touching pair, in the same (sorted) order as any
+    /// other valid list, pairs that do not touch add nothing to any sum, and their history is zero
+    /// in both; so the sums, and the run, are the same (tests/io/test_checkpoint.cpp).
+    void restore_state(state s) {
+        validate_state(s);
+        assign_state(std::move(s));
+    }
+
+    /// Tells the simulation that particles moved or changed outside step(): neighbours and forces are redone.
+    void structure_changed() {
+        lists_ = list_status::stale;
+        forces_ = force_status::stale;
+    }
+
+    units::length_vector<D> position(std::size_t i) const {
+        units::length_vector<D> out;
+        const auto& p = state_.particles.template get<field::position>()[i];
+        for (std::size_t d = 0; d < D; ++d) out[d] = units::length::from_value(static_cast<double>(p[static_cast<int>(d)]));
+        return out;
+    }
+    units::velocity_vector<D> velocity(std::size_t i) const {
+        units::velocity_vector<D> v;
+        for (std::size_t d = 0; d < D; ++d)
+            v[d] = units::velocity::from_value(
+                static_cast<double>(state_.particles.template get<field::velocity>()[i][static_cast<int>(d)]));
+        return v;
+    }
+
+    /// Translational plus rotational kinetic energy.
+    units::energy kinetic_energy() const { return observe::kinetic_energy(state_.particles); }
+    /// Total linear momentum.
+    std::array<units::momentum, D> momentum() const { return observe::momentum(state_.particles); }
+    units::mass total_mass() const { return observe::total_mass(state_.particles); }
+
+    /// Elastic energy stored in all particle-particle and particle-wall contacts.
+    units::energy elastic_energy() const {
+        const store_type& p = state_.particles;
+        if (lists_ == list_status::current) {
+            return units::energy::from_value(observe::elastic_energy<Law>(
+                p, state_.pairs, std::span<const history_type>(state_.pair_history), pipeline_.pair_params(),
+                pipeline_.walls(), pipeline_.wall_params(), state_.wall_contacts,
+                std::span<const history_type>(state_.wall_history)));
+        }
+        // The lists predate a change made outside step() (spheres added, moved by hand) and may not
+        // even have a row per sphere: list the contacts afresh, carrying the listed history over.
+        neighbor_engine search(settings_.neighbor_search);
+        state fresh;
+        search.build(p.template get<field::position>(), p.template get<field::radius>(), fresh.pairs, execution{});
+        std::vector<std::vector<std::uint32_t>> rows;
+        kernel::list_walls(p.template get<field::position>(), p.template get<field::radius>(), pipeline_.walls(), Real(0),
+                           fresh.wall_contacts, execution{}, rows);
+        std::vector<history_type> pair_history = state_.pair_history, wall_history = state_.wall_history, spare;
+        if constexpr (has_history) {
+            remap_history(pair_history, state_.pairs, fresh.pairs, {}, row_entries::particles, execution{}, spare);
+            remap_history(wall_history, state_.wall_contacts, fresh.wall_contacts, {}, row_entries::walls, execution{}, spare);
+        }
+        return units::energy::from_value(observe::elastic_energy<Law>(
+            p, fresh.pairs, std::span<const history_type>(pair_history), pipeline_.pair_params(), pipeline_.walls(),
+            pipeline_.wall_params(), fresh.wall_contacts, std::span<const history_type>(wall_history)));
+    }
+
+private:
+    /// Whether state_'s lists describe the current particles (a change made between steps, such
+    /// as an added sphere or a position set by hand, makes them stale).
+    enum class list_status { current, stale };
+    /// Whether the forces in the store are those of the current positions, which the next step's
+    /// first half kick uses.
+    enum class force_status { current, stale };
+
+    static settings validated(const settings& s) {
+        s.particle_material.validate("particle_material", true);
+        s.particle_particle.validate("particle_particle");
+        const double dt = s.time_step.value();
+        require(dt > 0 && std::isfinite(dt), "time_step", dt, "s", "finite and > 0 s");
+        require(s.max_rayleigh_fraction > 0 && s.max_rayleigh_fraction <= 1, "max_rayleigh_fraction",
+                s.max_rayleigh_fraction, "", "0 < fraction <= 1");
+        require(s.initial_overlap_tolerance >= 0, "initial_overlap_tolerance", s.initial_overlap_tolerance, "",
+                ">= 0 (a fraction of the radius; infinity: no check)");
+        require(s.max_step_fraction > 0, "max_step_fraction", s.max_step_fraction, "",
+                "> 0 (a fraction of the radius; infinity: no check)");
+        require(s.position_resolution_fraction > 0, "position_resolution_fraction", s.position_resolution_fraction,
+                "", "> 0 (a fraction of the smallest radius; infinity: no check)");
+        require(s.threads >= 1, "threads", s.threads, "", ">= 1");
+        return s;
+    }
+
+    static typename pipeline_type::watchdog_type make_watchdog(const settings& s) {
+        vector lower = vector::Constant(-std::numeric_limits<Real>::max());
+        vector upper = vector::Constant(std::numeric_limits<Real>::max());
+        if (s.domain) {
+            for (int d = 0; d < D; ++d) {
+                const auto k = static_cast<std::size_t>(d);
+                const double lo = s.domain->lower[k].value(), hi = s.domain->upper[k].value();
+                require(std::isfinite(lo), "domain.lower[" + std::to_string(d) + "]", lo, "m", "finite");
+                require(hi > lo && std::isfinite(hi), "domain.upper[" + std::to_string(d) + "]", hi, "m",
+                        "finite and > domain.lower[" + std::to_string(d) + "] = " + detail::to_text(lo) + " m");
+                lower[d] = static_cast<Real>(lo);
+                upper[d] = static_cast<Real>(hi);
+            }
+        }
+        const Real dt = static_cast<Real>(s.time_step.value());
+        return {lower, upper, s.max_step_fraction, static_cast<double>(dt)};
+    }
+
+    void make_lists_current() {
+        if (lists_ == list_status::stale) {
+            pipeline_.rebuild_neighbors(state_);
+            lists_ = list_status::current;
+        }
+    }
+
+    /// The forces of the current state, after a change made outside step(). Only a time step may
+    /// advance the contact history: re-evaluating must neither stretch the tangential springs by
+    /// another v_t dt nor otherwise touch them.
+    template <class ExtraForces>
+    void refresh_forces(ExtraForces& extra) {
+        make_lists_current();
+        if constexpr (has_history) {
+            saved_pair_history_ = state_.pair_history;
+            saved_wall_history_ = state_.wall_history;
+        }
+        pipeline_.compute_forces(state_, Real(0));
+        extra(state_);
+        if constexpr (has_history) {
+            state_.pair_history.swap(saved_pair_history_);
+            state_.wall_history.swap(saved_wall_history_);
+        }
+        forces_ = force_status::current;
+    }
+
+    [[noreturn]] void fail(std::uint64_t failing_step, const std::string& problem) {
+        std::string message = "step " + std::to_string(failing_step) + " (t = " +
+                              detail::to_text(static_cast<double>(failing_step) * static_cast<double>(pipeline_.time_step())) +
+                              " s): " + problem;
+        if (!settings_.on_failure) throw simulation_error(message);
+        assign_state(rollback_.last_good());
+        message += " [the state before this step, after step " + std::to_string(state_.step) +
+                   ", was restored and handed to on_failure]";
+        const simulation_error error(message);
+        settings_.on_failure(*this, error);
+        throw error;
+    }
+
+    template <class T>
+    static bool all_finite(const T& v) {
+        if constexpr (std::is_floating_point_v<T>) {
+            return std::isfinite(v);
+        } else if constexpr (std::is_integral_v<T>) {
+            return true;
+        } else {
+            return v.allFinite();
+        }
+    }
+
+    /// A list of rows 0..n-1 whose entries are sorted, each above `floor(i)` and below `limit`.
+    template <class Floor>
+    static void validate_rows(const pair_list& p, std::size_t n, std::size_t limit, Floor floor, const std::string& what,
+                              const auto& bad) {
+        if (p.offsets.size() != n + 1)
+            bad(what + " has " + std::to_string(p.offsets.size()) + " offsets for " + std::to_string(n) +
+                " particles (expected n + 1)");
+        if (p.offsets.front() != 0 || p.offsets.back() != p.neighbors.size())
+            bad(what + "'s offsets do not span its " + std::to_string(p.neighbors.size()) + " entries");
+        for (std::size_t i = 0; i < n; ++i)
+            if (p.offsets[i + 1] < p.offsets[i]) bad(what + "'s offsets decrease at particle " + std::to_string(i));
+        for (std::size_t i = 0; i < n; ++i) {
+            for (std::uint32_t k = p.offsets[i]; k < p.offsets[i + 1]; ++k) {
+                const std::uint32_t j = p.neighbors[k];
+                if (!floor(i, j) || j >= limit || (k > p.offsets[i] && j <= p.neighbors[k - 1]))
+                    bad("row " + std::to_string(i) + " of " + what + " is not a sorted list of " +
+                        (what == "the pair list" ? "particles after it below " : "wall ids below ") + std::to_string(limit));
+            }
+        }
+    }
+
+    void validate_state(const state& s) const {
+        auto bad = [](const std::string& what) { throw invalid_parameter("state", "state does not fit the simulation: " + what); };
+        const std::size_t n = s.particles.size();
+        [&]<class... Fs>(type_list<Fs...>) {
+            auto check = [&]<class F>() {
+                if (s.particles.template field_size<F>() != n)
+                    bad(std::string("field '") + F::name + "' holds " + std::to_string(s.particles.template field_size<F>()) +
+                        " values for " + std::to_string(n) + " particles");
+                const auto a = s.particles.template get<F>();
+                for (std::size_t i = 0; i < n; ++i)
+                    if (!all_finite(a[i])) bad(std::string("field '") + F::name + "' of particle " + std::to_string(i) + " is not finite");
+            };
+            (check.template operator()<Fs>(), ...);
+        }(fields{});
+        auto positive = [&]<class F>() {
+            const auto a = s.particles.template get<F>();
+            for (std::size_t i = 0; i < n; ++i)
+                if (!(a[i] > 0)) bad(std::string(F::name) + " of particle " + std::to_string(i) + " = " + detail::to_text(a[i]) + ", expected > 0");
+        };
+        positive.template operator()<field::radius>();
+        positive.template operator()<field::mass>();
+        if constexpr (store_type::template has<field::inertia>) positive.template operator()<field::inertia>();
+        const auto id_view = s.particles.template get<field::id>();
+        std::vector<std::uint64_t> ids(id_view.begin(), id_view.end());
+        std::sort(ids.begin(), ids.end());
+        if (!ids.empty() && ids.back() >= s.next_id)
+            bad("id " + std::to_string(ids.back()) + " is not below next_id " + std::to_string(s.next_id));
+        if (std::adjacent_find(ids.begin(), ids.end()) != ids.end()) bad("two particles share an id");
+        validate_rows(s.pairs, n, n, [](std::size_t i, std::uint32_t j) { return j > i; }, "the pair list", bad);
+        const std::size_t walls = pipeline_.walls().size();
+        validate_rows(s.wall_contacts, n, walls, [](std::size_t, std::uint32_t) { return true; }, "the wall contacts", bad);
+        if constexpr (has_history) {
+            if (s.pair_history.size() != s.pairs.size())
+                bad("the contact history has " + std::to_string(s.pair_history.size()) + " entries for " +
+                    std::to_string(s.pairs.size()) + " pairs");
+            for (const auto& h : s.pair_history)
+                if (!all_finite(h)) bad("a contact history entry is not finite");
+            if (s.wall_history.size() != s.wall_contacts.size())
+                bad("the wall history has " + std::to_string(s.wall_history.size()) + " entries for " +
+                    std::to_string(s.wall_contacts.size()) + " wall contacts");
+            for (const auto& h : s.wall_history)
+                if (!all_finite(h)) bad("a wall history entry is not finite");
+        } else {
+            if (!s.pair_history.empty() || !s.wall_history.empty()) bad("it carries contact history, and this contact law keeps none");
+        }
+        if (!(std::isfinite(s.time) && s.time >= 0)) bad("time = " + detail::to_text(s.time) + " s, expected finite and >= 0");
+        if (!(s.min_rayleigh_time > 0)) bad("min_rayleigh_time = " + detail::to_text(s.min_rayleigh_time) + " s, expected > 0");
+    }
+
+    void assign_state(state s) {
+        state_ = std::move(s);
+        placement_.mark_checked(state_.particles.size());
+        // The stored forces are those the next step starts from; the lists are rebuilt (see restore_state).
+        lists_ = list_status::stale;
+        forces_ = force_status::current;
+        guard_.reset();
+    }
+
+    settings settings_;
+    pipeline_type pipeline_;
+    state state_;
+    check::time_step_guard guard_;
+    check::placement_check placement_;
+    typename pipeline_type::watchdog_type watchdog_;
+    check::rollback<state> rollback_;
+    list_status lists_ = list_status::stale;
+    force_status forces_ = force_status::stale;
+    std::vector<history_type> saved_pair_history_, saved_wall_history_;
+};
+
+} // namespace talus
