@@ -166,7 +166,7 @@ def plots(sw, figures):
         lab = describe(s[0]) if s[0] not in seen else None
         seen.add(s[0])
         y = max(100 * abs(e), floor)
-        ax.errorbar(sw.cost(s), y, yerr=[[min(100 * sig, y - floor * 0.99)], [100 * sig]], fmt=marker, color=color,
+        ax.errorbar(sw.cost(s), y, yerr=[[max(0.0, min(100 * sig, y - floor * 0.99))], [100 * sig]], fmt=marker, color=color,
                     mfc=face, label=lab, capsize=2)
         points.append((sw.cost(s), y))
         if s[3] != 1 and abs(e) > 0.2:
@@ -376,7 +376,8 @@ def main():
         shutil.rmtree(runs_dir)
     os.makedirs(runs_dir, exist_ok=True)
     os.makedirs(beds, exist_ok=True)
-    env = dict(os.environ, TALUS_BENCH_BEDS=beds)
+    # Every run on one thread: the study compares CPU costs, and --jobs runs share the cores.
+    env = dict(os.environ, TALUS_BENCH_BEDS=beds, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE")
     started = datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M")
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
 

@@ -11,7 +11,7 @@ packages=(
   python3-matplotlib python3-h5py python3-numpy
 )
 if [ "${TALUS_WITH_PEERS:-0}" = 1 ]; then
-  packages+=(liggghts)
+  packages+=(liggghts openmpi-bin)
 fi
 
 missing=()

@@ -4,13 +4,15 @@
 #      2D bed for talus's 2D run (kept in WORK_DIR and reused while FILL and SEED are unchanged);
 #   2. both codes run the same bed, the same dt and skin: N steps with the outlet shut, then the
 #      discharge; first side by side (talus on core 0, LIGGGHTS on core 1, in one invocation), then
-#      one after the other on core 0;
+#      one after the other on core 0, then (mode "parallel") one after the other on both cores:
+#      talus with 2 threads, LIGGGHTS as 2 MPI processes (mpirun -np 2, from openmpi-bin);
 #   3. talus 2D runs the same phases on core 0, for information;
 #   4. report.py prints particle-steps per second of each code and phase, the ratios, both flow rates.
 # (LIGGGHTS 3.8 crashes reading an STL with -screen none, so its screen output goes to a file.)
 # usage: bench/peers/compare.sh [BUILD_DIR [WORK_DIR]]
 #   BUILD_DIR: a build configured with -DTALUS_BUILD_BENCH=ON (default build/bench); talus_silo_peer is built if missing
-#   env FILL (default 60mm), SEED (1), SETTLED_STEPS (5000), DISCHARGE (0.4s), MODES ("concurrent sequential"), DIM2 (1)
+#   env FILL (default 60mm), SEED (1), SETTLED_STEPS (5000), DISCHARGE (0.4s),
+#       MODES ("concurrent sequential parallel"), DIM2 (1)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
@@ -19,7 +21,7 @@ fill=${FILL:-60mm}
 seed=${SEED:-1}
 settled_steps=${SETTLED_STEPS:-5000}
 discharge=${DISCHARGE:-0.4s}
-modes=${MODES:-concurrent sequential}
+modes=${MODES:-concurrent sequential parallel}
 work=${2:-$build/peers/fill-$fill-seed-$seed}
 peer=$build/bench/talus_silo_peer
 
@@ -34,10 +36,10 @@ mkdir -p "$work"
 work=$(cd "$work" && pwd)
 
 if [ ! -f "$work/bed.data" ] || [ ! -f "$work/bed3d.txt" ]; then
-  taskset -c 0 "$peer" prepare --dim 3 --fill-height "$fill" --seed "$seed" --bed "$work/bed3d.txt" --liggghts "$work"
+  OMP_NUM_THREADS=1 taskset -c 0 "$peer" prepare --dim 3 --fill-height "$fill" --seed "$seed" --bed "$work/bed3d.txt" --liggghts "$work"
 fi
 if [ "${DIM2:-1}" = 1 ] && [ ! -f "$work/bed2d.txt" ]; then
-  taskset -c 0 "$peer" prepare --dim 2 --fill-height "$fill" --seed "$seed" --bed "$work/bed2d.txt"
+  OMP_NUM_THREADS=1 taskset -c 0 "$peer" prepare --dim 2 --fill-height "$fill" --seed "$seed" --bed "$work/bed2d.txt"
 fi
 
 "$peer" info --dim 3 --bed "$work/bed3d.txt" --discharge "$discharge" > "$work/info3d.txt"
@@ -47,20 +49,28 @@ skin=$(value skin)
 discharge_steps=$(value discharge_steps)
 sample=$(value sample_steps)
 
-talus_run() { # core, output
-  taskset -c "$1" "$peer" run --dim 3 --bed "$work/bed3d.txt" --settled-steps "$settled_steps" \
-    --discharge "$discharge" --mass-log "$2.mass" > "$2"
+talus_run() { # cores, output, threads
+  OMP_NUM_THREADS="${3:-1}" OMP_WAIT_POLICY=PASSIVE taskset -c "$1" "$peer" run --dim 3 --bed "$work/bed3d.txt" \
+    --settled-steps "$settled_steps" --discharge "$discharge" --mass-log "$2.mass" > "$2"
 }
 # LIGGGHTS reports wall-clock loop times only; its CPU time (user + system, whole process) goes to
 # OUTPUT.rusage, so that report.py can also compare CPU time on a machine shared with other work.
-liggghts_run() { # core, output
+liggghts_run() { # cores, output, processes
+  local launch=(taskset -c "$1" liggghts)
+  if [ "${3:-1}" != 1 ]; then
+    if ! command -v mpirun >/dev/null; then
+      echo "compare.sh: mpirun is missing; run: TALUS_WITH_PEERS=1 bash scripts/install-deps.sh" >&2
+      exit 1
+    fi
+    launch=(mpirun --allow-run-as-root --oversubscribe -np "$3" --bind-to none taskset -c "$1" liggghts)
+  fi
   (cd "$work" && /usr/bin/python3 -c '
 import resource, subprocess, sys, time
 t0 = time.monotonic()
 rc = subprocess.call(sys.argv[2:])
 r = resource.getrusage(resource.RUSAGE_CHILDREN)
 open(sys.argv[1], "w").write(f"cpu_seconds = {r.ru_utime + r.ru_stime}\nwall_seconds = {time.monotonic() - t0}\n")
-sys.exit(rc)' "$2.rusage" taskset -c "$1" liggghts -in "$here/silo.liggghts" -log "$2" -echo none -screen "$2.screen" \
+sys.exit(rc)' "$2.rusage" "${launch[@]}" -in "$here/silo.liggghts" -log "$2" -echo none -screen "$2.screen" \
     -var dir "$work" -var dt "$dt" -var skin "$skin" -var settled_steps "$settled_steps" \
     -var discharge_steps "$discharge_steps" -var sample "$sample")
 }
@@ -80,13 +90,17 @@ for mode in $modes; do
       talus_run 0 "$work/sequential.talus3d.out"
       liggghts_run 0 "$work/sequential.liggghts.log"
       ;;
-    *) echo "compare.sh: unknown mode '$mode' (concurrent or sequential)" >&2; exit 2 ;;
+    parallel)
+      talus_run 0,1 "$work/parallel.talus3d.out" 2
+      liggghts_run 0,1 "$work/parallel.liggghts.log" 2
+      ;;
+    *) echo "compare.sh: unknown mode '$mode' (concurrent, sequential or parallel)" >&2; exit 2 ;;
   esac
 done
 
 if [ "${DIM2:-1}" = 1 ]; then
   echo "compare.sh: talus 2D run, for information" >&2
-  taskset -c 0 "$peer" run --dim 2 --bed "$work/bed2d.txt" --settled-steps "$settled_steps" \
+  OMP_NUM_THREADS=1 taskset -c 0 "$peer" run --dim 2 --bed "$work/bed2d.txt" --settled-steps "$settled_steps" \
     --discharge "$discharge" --mass-log "$work/talus2d.out.mass" > "$work/talus2d.out"
 fi
 

@@ -53,10 +53,20 @@ def main():
     ap.add_argument("--preset", choices=PRESETS, default="quick")
     ap.add_argument("--binary", required=True, help="path to the silo_obstacle program")
     ap.add_argument("--out", required=True, help="directory for the runs, figures and report")
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--jobs", type=int, default=2, help="runs at once")
+    ap.add_argument("--threads", type=int, default=None,
+                    help="threads per run (default: the cores divided among the runs at once, at least 1)")
     ap.add_argument("--only", default=None, help="run only configurations whose name contains this")
     args = ap.parse_args()
 
+    if args.jobs < 1:
+        ap.error(f"--jobs {args.jobs} is out of range: expected >= 1")
+    threads = args.threads or max(1, (os.cpu_count() or 1) // args.jobs)
+    if threads < 1:
+        ap.error(f"--threads {threads} is out of range: expected >= 1")
+    # jobs x threads never exceeds the cores unless asked to; idle OpenMP threads sleep rather than
+    # spin, so a run that finishes early does not slow the other.
+    child_env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
     runs_dir = os.path.join(args.out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
     p = PRESETS[args.preset]
@@ -70,14 +80,15 @@ def main():
             if os.path.exists(path):
                 print(f"skip {name} {dim}D (done)")
                 continue
-            todo.append((name, dim, command(args.binary, args.preset, name, outlet, dobs, gap, dim, path)))
+            todo.append((name, dim, command(args.binary, args.preset, name, outlet, dobs, gap, dim, path) +
+                         ["--threads", str(threads)]))
 
     failures = []
 
     def run(item):
         name, dim, cmd = item
         t0 = time.time()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=child_env)
         return name, dim, proc, time.time() - t0
 
     # Longest runs first, so the two workers finish together.
