@@ -277,6 +277,7 @@ private:
         s.contact_law = law;
         s.neighbor_search.check_every = check_every;
         s.neighbor_search.tolerate_missed_contacts = check_every > 1;
+        s.sort_interval = c.sort_interval;
         s.particle_material = c.particle;
         s.particle_particle = c.particle_particle;
         const double r_min = (c.diameter.value() - c.diameter_spread.value()) / 2;

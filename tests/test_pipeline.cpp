@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 #include <type_traits>
 
@@ -121,4 +122,96 @@ TEST_CASE("views grant what a stage declares: reads as const spans, writes as mu
     s.push_back_zero();
     const view_t v(s);
     CHECK(v.size() == 1);
+}
+
+namespace {
+
+/// Every particle's fields and every contact's history, keyed by particle id: what a reordering
+/// of the particles must not change.
+struct by_id {
+    std::map<std::uint64_t, std::vector<double>> fields;
+    std::map<std::pair<std::uint64_t, std::uint64_t>, vec<double, 3>> pair_history;
+    std::map<std::pair<std::uint64_t, std::uint32_t>, vec<double, 3>> wall_history;
+};
+
+by_id collect(const sim_t::state& s) {
+    by_id out;
+    const auto id = s.particles.get<field::id>();
+    [&]<class... Fs>(type_list<Fs...>) {
+        auto one = [&]<class F>() {
+            const auto a = s.particles.get<F>();
+            for (std::size_t i = 0; i < a.size(); ++i) {
+                const auto* bytes = reinterpret_cast<const double*>(&a[i]);
+                if constexpr (!std::is_same_v<F, field::id>)
+                    out.fields[id[i]].insert(out.fields[id[i]].end(), bytes, bytes + sizeof(a[i]) / sizeof(double));
+            }
+        };
+        (one.template operator()<Fs>(), ...);
+    }(sim_t::fields{});
+    for (std::size_t i = 0; i + 1 < s.pairs.offsets.size(); ++i)
+        for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
+            const auto a = id[i], b = id[s.pairs.neighbors[k]];
+            out.pair_history[{std::min(a, b), std::max(a, b)}] = s.pair_history[k];
+        }
+    for (std::size_t i = 0; i + 1 < s.wall_contacts.offsets.size(); ++i)
+        for (std::uint32_t k = s.wall_contacts.offsets[i]; k < s.wall_contacts.offsets[i + 1]; ++k)
+            out.wall_history[{id[i], s.wall_contacts.neighbors[k]}] = s.wall_history[k];
+    return out;
+}
+
+} // namespace
+
+TEST_CASE("a spatial sort reorders the particles and carries every field and every history entry with them") {
+    sim_t sim = make_bed();
+    sim.run_steps(24000); // 120 ms: the bed has landed and its contacts carry tangential springs
+    const auto before = collect(sim.run_state());
+    auto& state = sim.run_state();
+    const auto ids_before = std::vector<std::uint64_t>(state.particles.get<field::id>().begin(),
+                                                       state.particles.get<field::id>().end());
+    sim.stages().sort_particles(state);
+    REQUIRE(sim.stages().sorts() == 1);
+    const auto ids_after = std::vector<std::uint64_t>(state.particles.get<field::id>().begin(),
+                                                      state.particles.get<field::id>().end());
+    CHECK(ids_after != ids_before); // the bed was inserted in random order: the sort moved particles
+    const auto after = collect(state);
+    CHECK(after.fields == before.fields);
+    CHECK(after.pair_history == before.pair_history);
+    CHECK(after.wall_history == before.wall_history);
+    std::size_t loaded = 0;
+    for (const auto& [key, h] : after.pair_history) loaded += h.squaredNorm() > 0;
+    CHECK(loaded > 20);
+    // A second sort finds the order already sorted and changes nothing.
+    sim.stages().sort_particles(state);
+    CHECK(sim.stages().sorts() == 1);
+    // The run goes on from the sorted state.
+    sim.run_steps(200);
+    CHECK(sim.particle_count() == ids_before.size());
+}
+
+TEST_CASE("with periodic spatial sorts a run restored from a snapshot continues bit for bit") {
+    auto settings = testing::bead_settings<sim_t>(5.0_us, 0.2_mm);
+    settings.sort_interval = 100;
+    auto make = [&] {
+        sim_t sim(settings, gravity{});
+        sim.add_wall(plane<double, 3>::through({0.0_m, 0.0_m, 0.0_m}, {0, 0, 1}), material::rigid(), {0.8, 0.3});
+        sim.add_wall(cylinder<double, 3>::make({0.0_m, 0.0_m, 0.0_m}, 4.0_mm, 2, cylinder_side::inside),
+                     material::rigid(), {0.8, 0.3});
+        std::mt19937_64 rng(3);
+        insertion_box<3> box{{-2.8_mm, -2.8_mm, 0.5_mm}, {2.8_mm, 2.8_mm, 12.0_mm}};
+        insert_random_sequential(sim, box, 0.4_mm, 0.5_mm, 120, rng,
+                                 [](const std::array<double, 3>& x, double r) { return std::hypot(x[0], x[1]) + r > 3.9e-3; },
+                                 100000);
+        return sim;
+    };
+    sim_t original = make();
+    original.run_steps(11950);
+    const auto saved = original.snapshot_state();
+    const std::uint64_t sorts_before = original.stages().sorts();
+    original.run_steps(3000);
+    sim_t restarted = make();
+    restarted.restore_state(saved);
+    restarted.run_steps(3000);
+    MESSAGE((original.stages().sorts() - sorts_before) << " reorderings after the snapshot");
+    CHECK(original.stages().sorts() > sorts_before);
+    CHECK(same_state(original.particles(), restarted.particles()));
 }

@@ -42,6 +42,7 @@ struct config {
     double settle_energy = 1e-4;              // settled when mean KE per particle < this x m g d
     bool recycle = false;                     // put discharged particles back on top
     int threads = talus::execution::available_threads(); // the results are the same for any count
+    std::uint64_t sort_interval = 1000;       // steps between spatial sorts (locality for the threads)
     std::uint64_t seed = 1;
     units::time flow_window = 0.1_s;          // for Q(t)
     units::time steady_from = 0.2_s;          // steady Q is fitted over [steady_from, duration]
@@ -222,6 +223,7 @@ private:
         s.max_rayleigh_fraction = 0.5;
         s.neighbor_search.skin = c.skin;
         s.threads = c.threads;
+        s.sort_interval = c.sort_interval;
         return s;
     }
 

@@ -1,5 +1,5 @@
 // Threads give bit-identical runs: the silo with friction and contact history, through fill,
-// settling and a discharge with neighbour rebuilds, removal and recycling, ends in exactly the same
+// settling and a discharge with neighbour rebuilds, spatial sorts, removal and recycling, ends in exactly the same
 // state (every field, list and history byte) on 1, 2, 3 and 4 threads (4 oversubscribes the two
 // cores of the CI machine, which is fine), and the same as a build without OpenMP.
 #include <doctest/doctest.h>
@@ -17,9 +17,10 @@ TEST_CASE("silo: 1, 2, 3 and 4 threads end in the same state, bit for bit, and s
     REQUIRE(talus::execution::openmp());
     const silo_digest::outcome one = silo_digest::run(1, 1, discharge_steps);
     MESSAGE("1 thread: digest " << one.digest << ", " << one.steps << " steps, " << one.builds << " list builds, "
-                                << one.removed << " removed, " << one.recycled << " recycled, " << one.particles
-                                << " particles, " << one.pairs << " pairs");
-    // The run exercises what the test claims: rebuilds, removal and recycling.
+                                << one.removed << " removed, " << one.recycled << " recycled, " << one.sorts
+                                << " sorts, " << one.particles << " particles, " << one.pairs << " pairs");
+    // The run exercises what the test claims: rebuilds, spatial sorts, removal and recycling.
+    CHECK(one.sorts > 2);
     CHECK(one.steps > discharge_steps);
     CHECK(one.builds > 20);
     CHECK(one.removed > 10);

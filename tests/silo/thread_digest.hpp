@@ -23,6 +23,7 @@ struct outcome {
     std::size_t recycled = 0;
     std::size_t particles = 0;
     std::size_t pairs = 0;
+    std::uint64_t sorts = 0;
 };
 
 inline silo::config identity_silo(int threads) {
@@ -98,6 +99,7 @@ inline outcome run(int threads, std::size_t min_parallel_items, std::uint64_t di
     o.recycled = r.recycled;
     o.particles = sim.particle_count();
     o.pairs = st.pairs.size();
+    o.sorts = sim.stages().sorts();
     return o;
 }
 

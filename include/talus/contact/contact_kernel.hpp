@@ -80,16 +80,18 @@ struct contact_kernel {
                             std::uint64_t generation) {
         const std::size_t n = s.size();
         const auto f = s.template get<field::force>();
+        const inputs in(s);
         if (!ex.parallel(n)) {
+            [[maybe_unused]] spin* t = nullptr;
+            if constexpr (rotating) t = s.template get<field::torque>().data();
             for (std::size_t i = 0; i < n; ++i) {
                 for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
                     const std::uint32_t j = pairs.neighbors[k];
-                    const pair_contribution c = evaluate_pair(s, i, j, entry(history, k), params, dt);
+                    const pair_contribution c = evaluate_pair(in, i, j, entry(history, k), params, dt);
                     if (!c.touching) continue;
                     f[i] += c.force;
                     f[j] -= c.force;
                     if constexpr (rotating) {
-                        const auto t = s.template get<field::torque>();
                         t[i] += c.torque_i;
                         t[j] += c.torque_j;
                     }
@@ -107,7 +109,7 @@ struct contact_kernel {
         pair_contribution* out = scratch.contributions.data();
         parallel_for(ex, n, [&](std::size_t i) {
             for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k)
-                out[k] = evaluate_pair(s, i, pairs.neighbors[k], entry(history, k), params, dt);
+                out[k] = evaluate_pair(in, i, pairs.neighbors[k], entry(history, k), params, dt);
         });
         parallel_for(ex, n, [&](std::size_t p) {
             vector force = f[p];
@@ -188,14 +190,29 @@ struct contact_kernel {
     }
 
 private:
-    template <class View>
-    static pair_contribution evaluate_pair(const View& s, std::size_t i, std::uint32_t j, history_type& history,
-                                           const params_type& params, Real dt) {
-        const auto x = s.template get<field::position>();
-        const auto v = s.template get<field::velocity>();
-        const auto r = s.template get<field::radius>();
-        const auto m = s.template get<field::mass>();
-        pair_contribution out{};
+    /// The kinematic fields as raw pointers, taken once per kernel call.
+    struct inputs {
+        const vector* x;
+        const vector* v;
+        const Real* r;
+        const Real* m;
+        [[no_unique_address]] std::conditional_t<rotating, const spin*, no_history> w;
+        template <class View>
+        explicit inputs(const View& s)
+            : x(s.template get<field::position>().data()), v(s.template get<field::velocity>().data()),
+              r(s.template get<field::radius>().data()), m(s.template get<field::mass>().data()) {
+            if constexpr (rotating) w = s.template get<field::angular_velocity>().data();
+        }
+    };
+
+    [[gnu::always_inline]] static inline pair_contribution evaluate_pair(const inputs& in, std::size_t i, std::uint32_t j,
+                                                                         history_type& history, const params_type& params,
+                                                                         Real dt) {
+        const vector* x = in.x;
+        const vector* v = in.v;
+        const Real* r = in.r;
+        const Real* m = in.m;
+        pair_contribution out;
         const vector d = x[i] - x[j];
         const Real sum = r[i] + r[j];
         const Real dist2 = d.squaredNorm();
@@ -210,7 +227,7 @@ private:
         vector rel = v[i] - v[j];
         [[maybe_unused]] Real arm_i = 0, arm_j = 0;
         if constexpr (rotating) {
-            const auto w = s.template get<field::angular_velocity>();
+            const spin* w = in.w;
             arm_i = r[i] - Real(0.5) * overlap;
             arm_j = r[j] - Real(0.5) * overlap;
             rel -= cross(spin(arm_i * w[i] + arm_j * w[j]), normal);

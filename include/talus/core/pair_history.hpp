@@ -3,7 +3,9 @@
 // list is rebuilt (or particles are renumbered by removal) the table is remapped by merging the
 // sorted rows of the old and new lists, so history survives rebuilds. The same remap serves the
 // wall contacts, whose rows hold wall ids (not renumbered) instead of particle indices.
+#include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "talus/core/execution.hpp"
@@ -51,6 +53,48 @@ void remap_history(std::vector<History>& values, const pair_list& before, const 
         }
     });
     values.swap(next);
+}
+
+/// The list `before` (with `values` aligned to it) in another numbering of its particles: `map` is
+/// a permutation (old index -> new index), which need not keep the order, so a pair (i, j) may land
+/// in row map[j]. Rows of particle entries are renumbered and re-sorted; rows of wall entries are
+/// moved whole. The result is a valid list with its history aligned, ready for remap_history.
+template <class History>
+void renumber_list(const pair_list& before, const std::vector<History>& values, const index_map& map,
+                   row_entries entries, pair_list& out, std::vector<History>& out_values) {
+    const std::size_t n = before.particle_count();
+    const bool with_values = values.size() == before.size();
+    out.offsets.assign(n + 1, 0);
+    out.neighbors.resize(before.size());
+    out_values.resize(with_values ? before.size() : 0);
+    auto row_of = [&](std::size_t i, std::uint32_t j) {
+        return entries == row_entries::particles ? std::min(map[i], map[j]) : map[i];
+    };
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::uint32_t k = before.offsets[i]; k < before.offsets[i + 1]; ++k) ++out.offsets[row_of(i, before.neighbors[k]) + 1];
+    for (std::size_t r = 0; r < n; ++r) out.offsets[r + 1] += out.offsets[r];
+    std::vector<std::uint32_t> fill(out.offsets.begin(), out.offsets.end() - 1), source(before.size());
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::uint32_t k = before.offsets[i]; k < before.offsets[i + 1]; ++k) {
+            const std::uint32_t j = before.neighbors[k];
+            const std::uint32_t row = row_of(i, j);
+            const std::uint32_t slot = fill[row]++;
+            out.neighbors[slot] = entries == row_entries::particles ? std::max(map[i], map[j]) : j;
+            source[slot] = k;
+        }
+    }
+    // Rows of particles arrive in any order: sort each by its entries, carrying the history along.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> row;
+    for (std::size_t r = 0; r < n; ++r) {
+        const std::uint32_t b = out.offsets[r], e = out.offsets[r + 1];
+        row.clear();
+        for (std::uint32_t k = b; k < e; ++k) row.emplace_back(out.neighbors[k], source[k]);
+        std::sort(row.begin(), row.end());
+        for (std::uint32_t k = b; k < e; ++k) {
+            out.neighbors[k] = row[k - b].first;
+            if (with_values) out_values[k] = values[row[k - b].second];
+        }
+    }
 }
 
 } // namespace talus

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "talus/core/execution.hpp"
 #include "talus/core/fields.hpp"
 #include "talus/core/index_map.hpp"
 #include "talus/core/type_list.hpp"
@@ -89,6 +90,12 @@ public:
         return map;
     }
 
+    /// Reorders the particles: new particle k is old particle order[k] (order is a permutation).
+    /// Each field is copied once through a spare array, in parallel (each k is one thread's).
+    void permute(const std::vector<std::uint32_t>& order, const execution& ex) {
+        (permute_array(std::get<array_of<Fields>>(arrays_).data, order, ex), ...);
+    }
+
     /// Bytes of per-particle state: the sum over the fields this store holds.
     static constexpr std::size_t bytes_per_particle() { return (sizeof(value_type<Fields>) + ... + 0); }
     /// Bytes the arrays have reserved (capacity), for memory accounting.
@@ -99,6 +106,13 @@ public:
 private:
     template <class Field>
     using array_of = detail::field_array<Field, value_type<Field>>;
+
+    template <class T>
+    static void permute_array(std::vector<T>& a, const std::vector<std::uint32_t>& order, const execution& ex) {
+        std::vector<T> next(a.size());
+        parallel_for(ex, a.size(), [&](std::size_t k) { next[k] = a[order[k]]; });
+        a.swap(next);
+    }
 
     template <class T>
     static void compact_array(std::vector<T>& a, const std::vector<char>& keep, std::size_t n) {

@@ -136,16 +136,23 @@ public:
         Integrator::pre_force(view_of<pre_force_access>(s.particles), dt_, execution_);
     }
 
-    /// Rebuilds the pair list and the wall candidates when the search asks for it (or when the
-    /// particle count no longer matches the list), carrying the contact history over.
-    neighbor_update update_neighbors(state_type& s) {
+    /// Rebuilds the pair list and the wall candidates when the search asks for it, when the
+    /// particle count no longer matches the list, or when `lists_stale` says the lists describe
+    /// other positions (a restored state); carries the contact history over. On the steps where a
+    /// spatial sort is due (set_sort_interval) it reorders the particles first and rebuilds.
+    neighbor_update update_neighbors(state_type& s, bool lists_stale = false) {
         const auto x = std::as_const(s.particles).template get<field::position>();
-        if (s.pairs.particle_count() != s.particles.size() || s.wall_contacts.particle_count() != s.particles.size()) {
+        const bool sort_due = sort_interval_ > 0 && s.step % sort_interval_ == 0 && !walls_checked_apart();
+        if (lists_stale || sort_due || s.pairs.particle_count() != s.particles.size() ||
+            s.wall_contacts.particle_count() != s.particles.size()) {
+            if (sort_due) sort_particles(s);
             rebuild_neighbors(s);
             return neighbor_update::rebuilt;
         }
         if (!neighbor_.needs_rebuild(x, execution_)) {
-            if (walls_checked_apart() && walls_strayed(x)) relist_walls(s);
+            // A search without a skin that keeps its list says nothing about how far particles may
+            // have moved: its wall candidates are listed afresh every step.
+            if (!has_skin() || (walls_checked_apart() && walls_strayed(x))) relist_walls(s);
             return neighbor_update::kept;
         }
         rebuild_neighbors(s);
@@ -159,6 +166,65 @@ public:
         }
         return neighbor_update::rebuilt;
     }
+
+    /// Sort the particles along a Z-order (Morton) curve of cells every `steps` steps (0: never),
+    /// at the steps that are multiples of it: neighbours in space become neighbours in memory, so
+    /// each thread's block of particles stays in its core's cache through every stage. The
+    /// particles' indices change at those steps (their ids do not); the steps are fixed by the step
+    /// count alone, so a restarted run sorts where the uninterrupted one did. Not done while the
+    /// search checks its displacements only every few steps (its missed-contact audit compares
+    /// two lists in one numbering).
+    void set_sort_interval(std::uint64_t steps) { sort_interval_ = steps; }
+    std::uint64_t sort_interval() const { return sort_interval_; }
+
+    /// Reorders the particles along the Z-order of cells of the search's size (twice the largest
+    /// radius plus the skin), ties kept in index order; the lists and their history follow. Leaves
+    /// the state untouched when it is in that order already.
+    void sort_particles(state_type& s) {
+        const std::size_t n = s.particles.size();
+        if (n < 2) return;
+        const auto x = std::as_const(s.particles).template get<field::position>();
+        const auto r = std::as_const(s.particles).template get<field::radius>();
+        vector lo = x[0];
+        Real r_max = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            lo = lo.cwiseMin(x[i]);
+            r_max = std::max(r_max, r[i]);
+        }
+        const double h = std::max(2.0 * static_cast<double>(r_max) + static_cast<double>(search_skin()), 1e-300);
+        constexpr int bits = D == 3 ? 21 : 32;
+        constexpr double top = static_cast<double>((std::uint64_t{1} << bits) - 1);
+        std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+        parallel_for(execution_, n, [&](std::size_t i) {
+            std::uint64_t code = 0;
+            for (int d = 0; d < D; ++d) {
+                const double c = std::clamp(std::floor((static_cast<double>(x[i][d]) - static_cast<double>(lo[d])) / h), 0.0, top);
+                const auto cell = static_cast<std::uint64_t>(c);
+                for (int b = 0; b < bits; ++b) code |= ((cell >> b) & 1u) << (D * b + d);
+            }
+            keyed[i] = {code, static_cast<std::uint32_t>(i)};
+        });
+        std::sort(keyed.begin(), keyed.end());
+        bool identity = true;
+        for (std::size_t k = 0; k < n && identity; ++k) identity = keyed[k].second == k;
+        if (identity) return;
+        std::vector<std::uint32_t> order(n);
+        index_map map(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            order[k] = keyed[k].second;
+            map[keyed[k].second] = static_cast<std::uint32_t>(k);
+        }
+        s.particles.permute(order, execution_);
+        renumber_list(s.pairs, s.pair_history, map, row_entries::particles, spare_pairs_, spare_history_);
+        std::swap(s.pairs, spare_pairs_);
+        if constexpr (has_history) std::swap(s.pair_history, spare_history_);
+        renumber_list(s.wall_contacts, s.wall_history, map, row_entries::walls, spare_walls_, spare_history_);
+        std::swap(s.wall_contacts, spare_walls_);
+        if constexpr (has_history) std::swap(s.wall_history, spare_history_);
+        ++sorts_;
+    }
+    /// How often sort_particles reordered the particles.
+    std::uint64_t sorts() const { return sorts_; }
 
     /// Lists the pairs and the wall candidates afresh, whatever the search says: after particles
     /// were added, removed (`map`: old index -> new index) or moved by hand. History follows.
@@ -258,6 +324,12 @@ public:
         }
     }
     const neighbor_engine& search() const { return neighbor_; }
+    /// Whether the search has a skin, which then is the reach of the wall candidates.
+    static constexpr bool has_skin() {
+        return requires(const neighbor_engine& e) {
+            { e.skin() } -> std::convertible_to<Real>;
+        };
+    }
     /// The reach of the wall candidates: the search's skin (0 for a search without one).
     Real search_skin() const {
         if constexpr (requires(const neighbor_engine& e) {
@@ -342,6 +414,8 @@ private:
     typename kernel::pair_scratch pair_scratch_;
     std::uint64_t list_generation_ = 0;
     std::uint64_t builds_ = 0;
+    std::uint64_t sort_interval_ = 0;
+    std::uint64_t sorts_ = 0;
 };
 
 } // namespace talus

@@ -82,6 +82,11 @@ public:
         /// cores). The results are bit for bit the same for any count; a build without OpenMP
         /// runs every count on one thread.
         int threads = execution::available_threads();
+        /// Reorder the particles along a space-filling curve every this many steps (0: never), so
+        /// that the threads' blocks of particles are blocks of space (pipeline::set_sort_interval).
+        /// The particle indices then change at those steps; the ids never do. Off by default, as
+        /// code that follows a particle by its index across steps would follow another one.
+        std::uint64_t sort_interval = 0;
         /// Placement check, before the first step and, for spheres added later, before the next
         /// one: two spheres may overlap by at most this fraction of the smaller radius, a sphere
         /// and a wall by at most this fraction of the sphere's radius (a sphere whose centre lies
@@ -124,6 +129,7 @@ public:
           guard_(s.time_step.value(), static_cast<double>(static_cast<Real>(s.time_step.value())), s.max_rayleigh_fraction),
           placement_(s.initial_overlap_tolerance), watchdog_(make_watchdog(s)) {
         pipeline_.set_threads(s.threads);
+        pipeline_.set_sort_interval(s.sort_interval);
         rollback_.arm(static_cast<bool>(s.on_failure));
     }
 
@@ -234,11 +240,9 @@ public:
             if (forces_ == force_status::stale) refresh_forces(extra);
             check_placement();
             pipeline_.integrate_before_forces(state_);
-            if (lists_ == list_status::stale) {
-                make_lists_current(); // after a restore: the search's own reference is of another run
-            } else {
-                pipeline_.update_neighbors(state_);
-            }
+            // Stale after a restore: the search's own reference is of another run.
+            pipeline_.update_neighbors(state_, lists_ == list_status::stale);
+            lists_ = list_status::current;
             pipeline_.compute_forces(state_);
             extra(state_);
             pipeline_.integrate_after_forces(state_);
