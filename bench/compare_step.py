@@ -5,7 +5,7 @@ counts), interleaved so that the machine's drift hits both alike.
 Each round runs every (binary, threads) variant once, in turn, with the same benchmark filter, and
 reads Google Benchmark's JSON: the wall time per iteration divided by the particles gives the wall
 seconds per particle-step, which is what threads improve (Google Benchmark's CPU time counts only
-the benchmark's own thread). Prints, per benchmark, the median over the rounds of every variant and
+the benchmark's own thread). OpenMP's wait policy is the environment's (libgomp spins a while, then sleeps). Prints, per benchmark, the median over the rounds of every variant and
 each variant's ratio to the first.
 
 usage: compare_step.py --variant NAME=BINARY[@THREADS] ... [--filter REGEX] [--rounds N]
@@ -21,7 +21,7 @@ import sys
 
 
 def run(binary, threads, flt):
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_WAIT_POLICY="PASSIVE")
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     out = subprocess.run([binary, f"--benchmark_filter={flt}", "--benchmark_format=json"], env=env,
                          capture_output=True, text=True, check=True).stdout
     result = {}

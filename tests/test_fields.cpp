@@ -210,7 +210,7 @@ void run_contact_kernel_on_minimal_store(const Law& law = {}) {
     std::vector<history_t> history(kernel::has_history ? pairs.size() : 0, zero_value<history_t>());
     typename kernel::pair_scratch scratch;
     const auto view = view_of<typename kernel::access>(s);
-    kernel::pair_forces(view, pairs, std::span<history_t>(history), params, Real(1e-6), execution{}, scratch, 1);
+    kernel::pair_forces(view, pairs, std::span<history_t>(history), params, Real(1e-6), execution{}, scratch);
     const auto f = s.template get<field::force>();
     CHECK(f[0][0] < Real(0));
     CHECK((f[0] + f[1]).norm() == Real(0)); // action = reaction, exactly

@@ -451,7 +451,7 @@ double gradient_mismatch(const Law& law) {
     };
     typename kernel::pair_scratch scratch;
     const auto view = view_of<typename kernel::access>(s);
-    kernel::pair_forces(view, pairs, std::span<history_t>{}, params, 0.0, execution{}, scratch, 1);
+    kernel::pair_forces(view, pairs, std::span<history_t>{}, params, 0.0, execution{}, scratch);
     kernel::wall_forces(view, walls, wall_list, std::span<history_t>{}, wall_params, 0.0, execution{});
     const auto force_view = std::as_const(s).template get<field::force>();
     const std::vector<vec<double, D>> force(force_view.begin(), force_view.end());

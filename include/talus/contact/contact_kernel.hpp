@@ -4,11 +4,8 @@
 // can be instantiated against a store that holds nothing else (tests/test_fields.cpp does).
 //
 // Determinism. Each pair's force is a function of that pair alone, and each history entry belongs
-// to one pair. On one thread the pair loop scatters: row i adds +F to i and -F to each j. On
-// several threads the same contributions are first computed into a per-pair buffer (each row by
-// one thread) and then gathered per particle p, in the order the serial scatter reaches p: first
-// the rows i < p in which p is the j (a transposed index), then p's own row. The sums are the
-// same additions in the same order, so the forces are bit for bit those of one thread.
+// to one pair; the per-particle sums are made in the order of one thread (see pair_forces), so
+// the forces are bit for bit those of one thread whatever the number of threads.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -52,13 +49,15 @@ struct contact_kernel {
         bool touching;
     };
 
-    /// Scratch of the threaded pair loop, kept between steps: the per-pair buffer and the
-    /// transposed index of the list it was built for.
+    /// A pair whose j lies in a later thread's block of particles, evaluated before the scatter.
+    struct cross_pair {
+        std::uint32_t k;
+        std::uint32_t j;
+        pair_contribution c;
+    };
+    /// Scratch of the threaded pair loop, kept between steps: each block's cross pairs.
     struct pair_scratch {
-        std::vector<pair_contribution> contributions;
-        transposed_pairs transposed;
-        const void* list = nullptr;        ///< the pair list the index was built for
-        std::uint64_t list_generation = 0; ///< and that list's generation
+        std::vector<std::vector<cross_pair>> cross;
     };
 
     /// A history table's entry k, or the shared empty value for a law without history.
@@ -72,61 +71,78 @@ struct contact_kernel {
     }
 
     /// Adds the forces (and torques) of every touching pair; resets the history of pairs that
-    /// do not touch. `generation` names the list's contents (the pipeline counts its builds), so
-    /// the threaded path rebuilds its transposed index only when the list has changed.
+    /// do not touch.
+    ///
+    /// One thread scatters row by row: row i adds +F to i and -F to each j > i. So particle p
+    /// receives, in this order, the -F of every row i < p that lists it (in increasing i) and then
+    /// the +F of its own row. Several threads keep exactly that order. The particles are cut into
+    /// one contiguous block per thread; a pair whose j lies in a later block (a cross pair, few
+    /// when the particles are sorted in space) is evaluated first, into a small buffer. Then each
+    /// thread adds to its block the -F of the cross pairs from earlier blocks (whose rows all come
+    /// before its own, in increasing i) and scatters its own rows as one thread would, taking a
+    /// cross pair's +F from the buffer. Every particle gets the same additions in the same order,
+    /// so the forces are bit for bit those of one thread, for any number of threads.
     template <class View>
     static void pair_forces(const View& s, const pair_list& pairs, std::span<history_type> history,
-                            const params_type& params, Real dt, const execution& ex, pair_scratch& scratch,
-                            std::uint64_t generation) {
+                            const params_type& params, Real dt, const execution& ex, pair_scratch& scratch) {
         const std::size_t n = s.size();
-        const auto f = s.template get<field::force>();
         const inputs in(s);
-        if (!ex.parallel(n)) {
-            [[maybe_unused]] spin* t = nullptr;
-            if constexpr (rotating) t = s.template get<field::torque>().data();
+        vector* f = s.template get<field::force>().data();
+        [[maybe_unused]] spin* t = nullptr;
+        if constexpr (rotating) t = s.template get<field::torque>().data();
+        const std::uint32_t* offsets = pairs.offsets.data();
+        const std::uint32_t* neighbors = pairs.neighbors.data();
+        auto add = [&](std::size_t i, std::uint32_t j, const pair_contribution& c) {
+            f[i] += c.force;
+            f[j] -= c.force;
+            if constexpr (rotating) {
+                t[i] += c.torque_i;
+                t[j] += c.torque_j;
+            }
+        };
+        const std::size_t blocks = block_count(ex, n);
+        if (blocks == 1) {
             for (std::size_t i = 0; i < n; ++i) {
-                for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-                    const std::uint32_t j = pairs.neighbors[k];
+                for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+                    const std::uint32_t j = neighbors[k];
                     const pair_contribution c = evaluate_pair(in, i, j, entry(history, k), params, dt);
-                    if (!c.touching) continue;
-                    f[i] += c.force;
-                    f[j] -= c.force;
-                    if constexpr (rotating) {
-                        t[i] += c.torque_i;
-                        t[j] += c.torque_j;
-                    }
+                    if (c.touching) add(i, j, c);
                 }
             }
             return;
         }
-        if (scratch.list != &pairs || scratch.list_generation != generation ||
-            scratch.transposed.offsets.size() != n + 1) {
-            scratch.transposed.build(pairs);
-            scratch.list = &pairs;
-            scratch.list_generation = generation;
-        }
-        scratch.contributions.resize(pairs.size());
-        pair_contribution* out = scratch.contributions.data();
-        parallel_for(ex, n, [&](std::size_t i) {
-            for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k)
-                out[k] = evaluate_pair(in, i, pairs.neighbors[k], entry(history, k), params, dt);
+        scratch.cross.resize(blocks);
+        parallel_blocks(ex, n, blocks, [&](std::size_t begin, std::size_t end, std::size_t b) {
+            std::vector<cross_pair>& cross = scratch.cross[b];
+            cross.clear();
+            for (std::size_t i = begin; i < end; ++i)
+                for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+                    const std::uint32_t j = neighbors[k];
+                    if (j >= end) cross.push_back({k, j, evaluate_pair(in, i, j, entry(history, k), params, dt)});
+                }
         });
-        parallel_for(ex, n, [&](std::size_t p) {
-            vector force = f[p];
-            [[maybe_unused]] spin torque{};
-            if constexpr (rotating) torque = s.template get<field::torque>()[p];
-            for (const std::uint32_t k : scratch.transposed.of(p)) {
-                if (!out[k].touching) continue;
-                force -= out[k].force;
-                if constexpr (rotating) torque += out[k].torque_j;
+        parallel_blocks(ex, n, blocks, [&](std::size_t begin, std::size_t end, std::size_t b) {
+            for (std::size_t earlier = 0; earlier < b; ++earlier)
+                for (const cross_pair& e : scratch.cross[earlier]) {
+                    if (e.j < begin || e.j >= end || !e.c.touching) continue;
+                    f[e.j] -= e.c.force;
+                    if constexpr (rotating) t[e.j] += e.c.torque_j;
+                }
+            const cross_pair* own = scratch.cross[b].data();
+            for (std::size_t i = begin; i < end; ++i) {
+                for (std::uint32_t k = offsets[i]; k < offsets[i + 1]; ++k) {
+                    const std::uint32_t j = neighbors[k];
+                    if (j < end) {
+                        const pair_contribution c = evaluate_pair(in, i, j, entry(history, k), params, dt);
+                        if (c.touching) add(i, j, c);
+                    } else {
+                        const pair_contribution& c = (own++)->c;
+                        if (!c.touching) continue;
+                        f[i] += c.force;
+                        if constexpr (rotating) t[i] += c.torque_i;
+                    }
+                }
             }
-            for (std::uint32_t k = pairs.offsets[p]; k < pairs.offsets[p + 1]; ++k) {
-                if (!out[k].touching) continue;
-                force += out[k].force;
-                if constexpr (rotating) torque += out[k].torque_i;
-            }
-            f[p] = force;
-            if constexpr (rotating) s.template get<field::torque>()[p] = torque;
         });
     }
 

@@ -61,25 +61,4 @@ void fill_rows(const execution& ex, std::size_t n, pair_list& out, std::vector<s
     });
 }
 
-/// For each particle p, the entries k of a pair list whose second member is p, in increasing k
-/// (that is, in increasing first member): how a per-particle gather visits the pairs in which p is
-/// the j, in the order a serial scatter over the list would reach them.
-struct transposed_pairs {
-    std::vector<std::uint32_t> offsets{0};
-    std::vector<std::uint32_t> entries;
-
-    void build(const pair_list& pairs) {
-        const std::size_t n = pairs.particle_count();
-        offsets.assign(n + 1, 0);
-        for (const std::uint32_t j : pairs.neighbors) ++offsets[j + 1];
-        for (std::size_t p = 0; p < n; ++p) offsets[p + 1] += offsets[p];
-        entries.resize(pairs.size());
-        std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-        for (std::uint32_t k = 0; k < pairs.size(); ++k) entries[fill[pairs.neighbors[k]]++] = k;
-    }
-    std::span<const std::uint32_t> of(std::size_t p) const {
-        return {entries.data() + offsets[p], entries.data() + offsets[p + 1]};
-    }
-};
-
 } // namespace talus

@@ -238,7 +238,6 @@ public:
             remap_history(s.pair_history, s.pairs, spare_pairs_, map, row_entries::particles, execution_, spare_history_);
         std::swap(s.pairs, spare_pairs_);
         list_walls_into(s, map);
-        ++list_generation_;
         ++builds_;
     }
 
@@ -266,7 +265,7 @@ public:
     /// 0 evaluates the forces without stretching them further.
     void apply_pair_forces(state_type& s, Real dt) {
         kernel::pair_forces(view_of<force_access>(s.particles), s.pairs, std::span<history_type>(s.pair_history),
-                            pair_params_, dt, execution_, pair_scratch_, list_generation_);
+                            pair_params_, dt, execution_, pair_scratch_);
     }
 
     /// Adds the particle-wall forces of each particle's candidate walls.
@@ -345,8 +344,7 @@ public:
     std::size_t scratch_bytes() const {
         auto list_bytes = [](const pair_list& l) { return (l.offsets.capacity() + l.neighbors.capacity()) * sizeof(std::uint32_t); };
         std::size_t b = list_bytes(spare_pairs_) + list_bytes(spare_walls_) + spare_history_.capacity() * sizeof(history_type);
-        b += pair_scratch_.contributions.capacity() * sizeof(typename kernel::pair_contribution);
-        b += (pair_scratch_.transposed.offsets.capacity() + pair_scratch_.transposed.entries.capacity()) * sizeof(std::uint32_t);
+        for (const auto& c : pair_scratch_.cross) b += c.capacity() * sizeof(typename kernel::cross_pair);
         for (const auto& r : row_scratch_) b += r.capacity() * sizeof(std::uint32_t);
         return b;
     }
@@ -412,7 +410,6 @@ private:
     /// Positions at the last wall listing, kept only when walls_checked_apart().
     std::vector<vector> wall_reference_;
     typename kernel::pair_scratch pair_scratch_;
-    std::uint64_t list_generation_ = 0;
     std::uint64_t builds_ = 0;
     std::uint64_t sort_interval_ = 0;
     std::uint64_t sorts_ = 0;
