@@ -22,11 +22,10 @@ namespace {
 template <class H>
 struct table {
     std::vector<H> values_;
-    std::vector<H> spare;
     execution ex{};
     void remap(const pair_list& before, const pair_list& after, const index_map& map = {},
                row_entries entries = row_entries::particles) {
-        remap_history(values_, before, after, map, entries, ex, spare);
+        remap_history(values_, before, after, map, entries, ex);
     }
     H& operator[](std::size_t k) { return values_[k]; }
     std::size_t size() const { return values_.size(); }

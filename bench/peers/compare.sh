@@ -50,7 +50,7 @@ discharge_steps=$(value discharge_steps)
 sample=$(value sample_steps)
 
 talus_run() { # cores, output, threads
-  OMP_NUM_THREADS="${3:-1}" OMP_WAIT_POLICY=PASSIVE taskset -c "$1" "$peer" run --dim 3 --bed "$work/bed3d.txt" \
+  OMP_NUM_THREADS="${3:-1}" taskset -c "$1" "$peer" run --dim 3 --bed "$work/bed3d.txt" \
     --settled-steps "$settled_steps" --discharge "$discharge" --mass-log "$2.mass" > "$2"
 }
 # LIGGGHTS reports wall-clock loop times only; its CPU time (user + system, whole process) goes to
@@ -72,7 +72,7 @@ r = resource.getrusage(resource.RUSAGE_CHILDREN)
 open(sys.argv[1], "w").write(f"cpu_seconds = {r.ru_utime + r.ru_stime}\nwall_seconds = {time.monotonic() - t0}\n")
 sys.exit(rc)' "$2.rusage" "${launch[@]}" -in "$here/silo.liggghts" -log "$2" -echo none -screen "$2.screen" \
     -var dir "$work" -var dt "$dt" -var skin "$skin" -var settled_steps "$settled_steps" \
-    -var discharge_steps "$discharge_steps" -var sample "$sample")
+    -var discharge_steps "$discharge_steps" -var sample "$sample" -var px "${3:-1}")
 }
 
 for mode in $modes; do

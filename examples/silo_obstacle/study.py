@@ -64,9 +64,9 @@ def main():
     threads = args.threads or max(1, (os.cpu_count() or 1) // args.jobs)
     if threads < 1:
         ap.error(f"--threads {threads} is out of range: expected >= 1")
-    # jobs x threads never exceeds the cores unless asked to; idle OpenMP threads sleep rather than
-    # spin, so a run that finishes early does not slow the other.
-    child_env = dict(os.environ, OMP_WAIT_POLICY="PASSIVE")
+    # jobs x threads never exceeds the cores unless asked to. (A passive wait policy would cost each
+    # parallel region tens of microseconds to wake its threads: only worth it when oversubscribed.)
+    child_env = dict(os.environ)
     runs_dir = os.path.join(args.out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
     p = PRESETS[args.preset]

@@ -24,8 +24,8 @@ enum class row_entries { particles, walls };
 /// is written by the one old row that maps to it.
 template <class History>
 void remap_history(std::vector<History>& values, const pair_list& before, const pair_list& after, const index_map& map,
-                   row_entries entries, const execution& ex, std::vector<History>& next) {
-    next.assign(after.size(), zero_value<History>());
+                   row_entries entries, const execution& ex) {
+    std::vector<History> next(after.size(), zero_value<History>());
     const bool renumbered = !map.empty();
     const bool renumber_columns = renumbered && entries == row_entries::particles;
     const std::size_t old_rows = values.size() == before.size() ? before.particle_count() : 0;

@@ -215,12 +215,13 @@ public:
             map[keyed[k].second] = static_cast<std::uint32_t>(k);
         }
         s.particles.permute(order, execution_);
-        renumber_list(s.pairs, s.pair_history, map, row_entries::particles, spare_pairs_, spare_history_);
+        std::vector<history_type> renumbered;
+        renumber_list(s.pairs, s.pair_history, map, row_entries::particles, spare_pairs_, renumbered);
         std::swap(s.pairs, spare_pairs_);
-        if constexpr (has_history) std::swap(s.pair_history, spare_history_);
-        renumber_list(s.wall_contacts, s.wall_history, map, row_entries::walls, spare_walls_, spare_history_);
+        if constexpr (has_history) std::swap(s.pair_history, renumbered);
+        renumber_list(s.wall_contacts, s.wall_history, map, row_entries::walls, spare_walls_, renumbered);
         std::swap(s.wall_contacts, spare_walls_);
-        if constexpr (has_history) std::swap(s.wall_history, spare_history_);
+        if constexpr (has_history) std::swap(s.wall_history, renumbered);
         ++sorts_;
     }
     /// How often sort_particles reordered the particles.
@@ -235,7 +236,7 @@ public:
         resolution_.check(p, min_radius(p));
         neighbor_.build(x, r, spare_pairs_, execution_);
         if constexpr (has_history)
-            remap_history(s.pair_history, s.pairs, spare_pairs_, map, row_entries::particles, execution_, spare_history_);
+            remap_history(s.pair_history, s.pairs, spare_pairs_, map, row_entries::particles, execution_);
         std::swap(s.pairs, spare_pairs_);
         list_walls_into(s, map);
         ++builds_;
@@ -343,7 +344,7 @@ public:
     /// Bytes held by the pipeline's scratch (spare lists, threaded buffers), for memory accounting.
     std::size_t scratch_bytes() const {
         auto list_bytes = [](const pair_list& l) { return (l.offsets.capacity() + l.neighbors.capacity()) * sizeof(std::uint32_t); };
-        std::size_t b = list_bytes(spare_pairs_) + list_bytes(spare_walls_) + spare_history_.capacity() * sizeof(history_type);
+        std::size_t b = list_bytes(spare_pairs_) + list_bytes(spare_walls_);
         for (const auto& c : pair_scratch_.cross) b += c.capacity() * sizeof(typename kernel::cross_pair);
         for (const auto& r : row_scratch_) b += r.capacity() * sizeof(std::uint32_t);
         return b;
@@ -365,8 +366,7 @@ private:
         kernel::list_walls(x, p.template get<field::radius>(), walls_, search_skin(), spare_walls_, execution_,
                            row_scratch_);
         if constexpr (has_history)
-            remap_history(s.wall_history, s.wall_contacts, spare_walls_, map, row_entries::walls, execution_,
-                          spare_history_);
+            remap_history(s.wall_history, s.wall_contacts, spare_walls_, map, row_entries::walls, execution_);
         std::swap(s.wall_contacts, spare_walls_);
         if (walls_checked_apart()) wall_reference_.assign(x.begin(), x.end());
     }
@@ -405,7 +405,6 @@ private:
     execution execution_{};
     // Scratch kept between steps so that rebuilds and the threaded pair loop do not allocate.
     pair_list spare_pairs_, spare_walls_;
-    std::vector<history_type> spare_history_;
     std::vector<std::vector<std::uint32_t>> row_scratch_;
     /// Positions at the last wall listing, kept only when walls_checked_apart().
     std::vector<vector> wall_reference_;

@@ -365,10 +365,10 @@ public:
         std::vector<std::vector<std::uint32_t>> rows;
         kernel::list_walls(p.template get<field::position>(), p.template get<field::radius>(), pipeline_.walls(), Real(0),
                            fresh.wall_contacts, execution{}, rows);
-        std::vector<history_type> pair_history = state_.pair_history, wall_history = state_.wall_history, spare;
+        std::vector<history_type> pair_history = state_.pair_history, wall_history = state_.wall_history;
         if constexpr (has_history) {
-            remap_history(pair_history, state_.pairs, fresh.pairs, {}, row_entries::particles, execution{}, spare);
-            remap_history(wall_history, state_.wall_contacts, fresh.wall_contacts, {}, row_entries::walls, execution{}, spare);
+            remap_history(pair_history, state_.pairs, fresh.pairs, {}, row_entries::particles, execution{});
+            remap_history(wall_history, state_.wall_contacts, fresh.wall_contacts, {}, row_entries::walls, execution{});
         }
         return units::energy::from_value(observe::elastic_energy<Law>(
             p, fresh.pairs, std::span<const history_type>(pair_history), pipeline_.pair_params(), pipeline_.walls(),
@@ -431,15 +431,18 @@ private:
     template <class ExtraForces>
     void refresh_forces(ExtraForces& extra) {
         make_lists_current();
+        // Copies for the one evaluation, not members: a refresh is rare, and a kept copy would
+        // cost a second history table for the whole run.
+        [[maybe_unused]] std::vector<history_type> saved_pairs, saved_walls;
         if constexpr (has_history) {
-            saved_pair_history_ = state_.pair_history;
-            saved_wall_history_ = state_.wall_history;
+            saved_pairs = state_.pair_history;
+            saved_walls = state_.wall_history;
         }
         pipeline_.compute_forces(state_, Real(0));
         extra(state_);
         if constexpr (has_history) {
-            state_.pair_history.swap(saved_pair_history_);
-            state_.wall_history.swap(saved_wall_history_);
+            state_.pair_history.swap(saved_pairs);
+            state_.wall_history.swap(saved_walls);
         }
         forces_ = force_status::current;
     }
@@ -556,7 +559,6 @@ private:
     check::rollback<state> rollback_;
     list_status lists_ = list_status::stale;
     force_status forces_ = force_status::stale;
-    std::vector<history_type> saved_pair_history_, saved_wall_history_;
 };
 
 } // namespace talus
