@@ -56,22 +56,6 @@ inline void parallel_for([[maybe_unused]] const execution& ex, std::size_t n, F&
     for (std::size_t i = 0; i < n; ++i) f(i);
 }
 
-/// The same with the indices handed out in chunks as threads become free: for loops whose items
-/// cost unequal time (the rows of a pair list). Which thread runs an index changes from run to
-/// run; what each index computes does not.
-template <class F>
-inline void parallel_for_dynamic([[maybe_unused]] const execution& ex, std::size_t n, F&& f) {
-#ifdef _OPENMP
-    if (ex.parallel(n)) {
-        const auto count = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(ex.threads)
-        for (std::ptrdiff_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
-        return;
-    }
-#endif
-    for (std::size_t i = 0; i < n; ++i) f(i);
-}
-
 /// Whether pred(i) holds for every i in [0, n): a logical and, exact in any order.
 template <class Pred>
 inline bool parallel_all_of([[maybe_unused]] const execution& ex, std::size_t n, Pred&& pred) {

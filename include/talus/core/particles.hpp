@@ -98,11 +98,6 @@ public:
 
     /// Bytes of per-particle state: the sum over the fields this store holds.
     static constexpr std::size_t bytes_per_particle() { return (sizeof(value_type<Fields>) + ... + 0); }
-    /// Bytes the arrays have reserved (capacity), for memory accounting.
-    std::size_t capacity_bytes() const {
-        return ((std::get<array_of<Fields>>(arrays_).data.capacity() * sizeof(value_type<Fields>)) + ... + 0);
-    }
-
 private:
     template <class Field>
     using array_of = detail::field_array<Field, value_type<Field>>;

@@ -341,15 +341,6 @@ public:
         }
     }
 
-    /// Bytes held by the pipeline's scratch (spare lists, threaded buffers), for memory accounting.
-    std::size_t scratch_bytes() const {
-        auto list_bytes = [](const pair_list& l) { return (l.offsets.capacity() + l.neighbors.capacity()) * sizeof(std::uint32_t); };
-        std::size_t b = list_bytes(spare_pairs_) + list_bytes(spare_walls_);
-        for (const auto& c : pair_scratch_.cross) b += c.capacity() * sizeof(typename kernel::cross_pair);
-        for (const auto& r : row_scratch_) b += r.capacity() * sizeof(std::uint32_t);
-        return b;
-    }
-
     /// Lists each particle's candidate walls afresh (the pair list is kept), history following.
     void relist_walls(state_type& s) { list_walls_into(s, {}); }
 
