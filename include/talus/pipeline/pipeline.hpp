@@ -198,7 +198,9 @@ public:
         parallel_for(execution_, n, [&](std::size_t i) {
             std::uint64_t code = 0;
             for (int d = 0; d < D; ++d) {
-                const double c = std::clamp(std::floor((static_cast<double>(x[i][d]) - static_cast<double>(lo[d])) / h), 0.0, top);
+                // A non-finite position sorts first; the list build right after names it.
+                const double q = std::floor((static_cast<double>(x[i][d]) - static_cast<double>(lo[d])) / h);
+                const double c = std::isfinite(q) ? std::clamp(q, 0.0, top) : 0.0;
                 const auto cell = static_cast<std::uint64_t>(c);
                 for (int b = 0; b < bits; ++b) code |= ((cell >> b) & 1u) << (D * b + d);
             }
