@@ -22,8 +22,8 @@ using sim_t = simulation<dim<3>, double, hertz_mindlin, verlet_list<cell_list>, 
                          boundary_set<plane, cylinder>, gravity>;
 
 /// A frictional bed in a cylindrical cup: pairs, walls, history, rebuilds.
-sim_t make_bed() {
-    sim_t sim(testing::bead_settings<sim_t>(5.0_us, 0.2_mm), gravity{});
+sim_t make_bed(const sim_t::settings& settings = testing::bead_settings<sim_t>(5.0_us, 0.2_mm)) {
+    sim_t sim(settings, gravity{});
     sim.add_wall(plane<double, 3>::through({0.0_m, 0.0_m, 0.0_m}, {0, 0, 1}), material::rigid(), {0.8, 0.3});
     sim.add_wall(cylinder<double, 3>::make({0.0_m, 0.0_m, 0.0_m}, 4.0_mm, 2, cylinder_side::inside), material::rigid(),
                  {0.8, 0.3});
@@ -191,24 +191,12 @@ TEST_CASE("a spatial sort reorders the particles and carries every field and eve
 TEST_CASE("with periodic spatial sorts a run restored from a snapshot continues bit for bit") {
     auto settings = testing::bead_settings<sim_t>(5.0_us, 0.2_mm);
     settings.sort_interval = 100;
-    auto make = [&] {
-        sim_t sim(settings, gravity{});
-        sim.add_wall(plane<double, 3>::through({0.0_m, 0.0_m, 0.0_m}, {0, 0, 1}), material::rigid(), {0.8, 0.3});
-        sim.add_wall(cylinder<double, 3>::make({0.0_m, 0.0_m, 0.0_m}, 4.0_mm, 2, cylinder_side::inside),
-                     material::rigid(), {0.8, 0.3});
-        std::mt19937_64 rng(3);
-        insertion_box<3> box{{-2.8_mm, -2.8_mm, 0.5_mm}, {2.8_mm, 2.8_mm, 12.0_mm}};
-        insert_random_sequential(sim, box, 0.4_mm, 0.5_mm, 120, rng,
-                                 [](const std::array<double, 3>& x, double r) { return std::hypot(x[0], x[1]) + r > 3.9e-3; },
-                                 100000);
-        return sim;
-    };
-    sim_t original = make();
+    sim_t original = make_bed(settings);
     original.run_steps(11950);
     const auto saved = original.snapshot_state();
     const std::uint64_t sorts_before = original.stages().sorts();
     original.run_steps(3000);
-    sim_t restarted = make();
+    sim_t restarted = make_bed(settings);
     restarted.restore_state(saved);
     restarted.run_steps(3000);
     MESSAGE((original.stages().sorts() - sorts_before) << " reorderings after the snapshot");
