@@ -618,3 +618,42 @@ TEST_CASE_TEMPLATE("a frictionless wall makes no tangential force: a sliding sph
         }
     }
 }
+
+namespace {
+// A sphere sliding along a floor under gravity, in contact from the first step (it starts at the
+// static overlap); returns the simulation after 20 ms.
+template <int D>
+hertz_scene<D, plane> slide_on_floor(double wall_friction) {
+    using sim_t = hertz_scene<D, plane>;
+    sim_t sim(bead_settings<sim_t>(2.0_us), gravity{});
+    sim.add_wall(plane<double, D>::through(mm_point<D>({}), axis_direction<D>(D - 1)), material::rigid(),
+                 {0.5, wall_friction});
+    std::array<double, D> x{};
+    x[D - 1] = 1e3 * (bead_radius - static_overlap(effective_youngs_modulus(beads, material::rigid()), bead_radius));
+    auto p = bead_at<sim_t>(mm_point<D>(x));
+    p.velocity[0] = units::velocity::from_value(0.1);
+    sim.add_sphere(p);
+    sim.run_for(20.0_ms);
+    return sim;
+}
+} // namespace
+
+TEST_CASE_TEMPLATE("a sphere sliding on a frictionless floor keeps its sliding speed to the bit and never spins; "
+                   "with friction it slows and spins up",
+                   T, config<double, 2>, config<double, 3>) {
+    constexpr int D = T::dim;
+    // mu = 0: the wall contact skips the tangential spring (coulomb_spring's unloaded case), so no
+    // force along the floor, no torque, and the spring stays zero at every step.
+    const auto frictionless = slide_on_floor<D>(0.0);
+    CHECK(frictionless.velocity(0)[0].value() == 0.1);
+    const auto w = frictionless.run_state().particles.template get<field::angular_velocity>()[0];
+    CHECK(squared_norm(w) == 0.0);
+    for (const auto& h : frictionless.run_state().wall_history) CHECK(h == vec<double, D>::Zero());
+    CHECK(frictionless.run_state().step == 10000);
+    // mu = 0.4: the same sphere on the same floor slides at a decelerating mu g (2/7 of 0.1 m/s is
+    // lost within 2 u0 / (7 mu g) = 7.3 ms, then it rolls at 5/7 u0).
+    const auto rough = slide_on_floor<D>(0.4);
+    CHECK(rough.velocity(0)[0].value() == doctest::Approx(0.1 * 5.0 / 7.0).epsilon(0.01));
+    const auto wr = rough.run_state().particles.template get<field::angular_velocity>()[0];
+    CHECK(squared_norm(wr) > 0.0);
+}

@@ -19,6 +19,13 @@ template <class Real, int Dim>
 inline vec<Real, Dim> coulomb_spring(vec<Real, Dim>& xi, const vec<Real, Dim>& normal,
                                      const vec<Real, Dim>& tangential_velocity, Real dt, Real stiffness,
                                      Real damping, Real friction_limit) {
+    // No friction to carry (mu F_n <= 0: a frictionless wall, or a load gone to zero): the capped
+    // force is zero and so is the spring that holds it, without the rotation, the trial force and
+    // its root. The front and back walls of a quasi-2D silo touch most spheres at every step.
+    if (friction_limit <= Real(0)) {
+        xi = vec<Real, Dim>::Zero();
+        return vec<Real, Dim>::Zero();
+    }
     const Real length2 = xi.squaredNorm();
     if (length2 > Real(0)) {
         xi -= xi.dot(normal) * normal;
@@ -53,7 +60,11 @@ inline lanes2_vec3 coulomb_spring_two(lanes2_vec3& xi, const lanes2_vec3& normal
     const lanes2::mask sliding = f2 > limit * limit;
     f = select(sliding, (limit / sqrt(f2)) * f, f);
     xi = select(sliding, (-f) / stiffness, xi);
-    return f;
+    // coulomb_spring's early return for a lane without friction to carry: +0, not the capped -0s.
+    const lanes2::mask unloaded = friction_limit <= zero;
+    const lanes2_vec3 none{zero, zero, zero};
+    xi = select(unloaded, none, xi);
+    return select(unloaded, none, f);
 }
 
 } // namespace talus::detail

@@ -38,6 +38,7 @@ struct lanes2 {
     };
     friend mask operator>(lanes2 a, lanes2 b) { return {_mm_cmpgt_pd(a.v, b.v)}; }
     friend mask operator<(lanes2 a, lanes2 b) { return {_mm_cmplt_pd(a.v, b.v)}; }
+    friend mask operator<=(lanes2 a, lanes2 b) { return {_mm_cmple_pd(a.v, b.v)}; }
     /// Per lane: where m holds, a; elsewhere b.
     friend lanes2 select(mask m, lanes2 a, lanes2 b) { return {_mm_or_pd(_mm_and_pd(m.m, a.v), _mm_andnot_pd(m.m, b.v))}; }
 };
@@ -63,6 +64,7 @@ struct lanes2 {
     };
     friend mask operator>(lanes2 a, lanes2 b) { return {a.l0 > b.l0, a.l1 > b.l1}; }
     friend mask operator<(lanes2 a, lanes2 b) { return {a.l0 < b.l0, a.l1 < b.l1}; }
+    friend mask operator<=(lanes2 a, lanes2 b) { return {a.l0 <= b.l0, a.l1 <= b.l1}; }
     friend lanes2 select(mask m, lanes2 a, lanes2 b) { return {m.m0 ? a.l0 : b.l0, m.m1 ? a.l1 : b.l1}; }
 };
 #endif
