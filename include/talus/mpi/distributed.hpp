@@ -31,6 +31,7 @@
 #include "talus/check/placement_check.hpp"
 #include "talus/core/error.hpp"
 #include "talus/core/fields.hpp"
+#include "talus/core/index_map.hpp"
 #include "talus/core/type_list.hpp"
 #include "talus/core/units.hpp"
 #include "talus/core/vec.hpp"
@@ -514,7 +515,20 @@ private:
     /// Every rank's exchange at a rebuild: the ghosts are dropped, owned particles that left the
     /// slab (or whose slab moved) go to their new owner with their history, the spatial sort
     /// gives the owned particles their new keys when due, and the ghosts are sent afresh.
-    void exchange(bool sort_due) { migrate_and_rebuild(collect(sim_.run_state(), false), sort_due); }
+    ///
+    /// Without a spatial sort, the particles that a rank holds before and after keep their keys,
+    /// so the old lists map onto the new ones by an order-preserving renumbering: their history
+    /// then moves as in a serial rebuild (remap_history), and only the migrants' travels keyed by
+    /// ids. Hashing every contact of the rank at each rebuild cost 4 % of a 2-rank discharge.
+    void exchange(bool sort_due) {
+        const bool in_lists = Sim::has_history && !sort_due && strictly_ordered(keys_);
+        migrate_and_rebuild(in_lists ? histories{} : collect(sim_.run_state(), false), sort_due, in_lists);
+    }
+    static bool strictly_ordered(const std::vector<order_key>& keys) {
+        for (std::size_t i = 1; i < keys.size(); ++i)
+            if (!(keys[i - 1] < keys[i])) return false;
+        return true;
+    }
 
     /// What the serial run's next step does first after spheres were added: lists for the new
     /// state, and its forces without advancing any history (simulation::refresh_forces).
@@ -530,51 +544,62 @@ private:
         added_ = false;
     }
 
-    void migrate_and_rebuild(histories known, bool sort_due) {
+    /// `known`: the history keyed by ids (collect). With `in_lists` it is empty: the history stays
+    /// in the lists, and the leaving particles' is read from them (exchange says when).
+    void migrate_and_rebuild(histories known, bool sort_due, bool in_lists = false) {
         state& s = sim_.run_state();
-        {
-            std::vector<char> keep(s.particles.size());
-            for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = owns(i);
-            compact(s, keep);
-        }
-        auto x = std::as_const(s.particles).template get<field::position>();
+        const std::size_t n = s.particles.size();
+        const auto x = std::as_const(s.particles).template get<field::position>();
+        const auto id = std::as_const(s.particles).template get<field::id>();
         if (where_.balance_every > 0 && traffic_.exchanges % where_.balance_every == 0) {
             std::vector<double> mine;
-            for (std::size_t i = 0; i < s.particles.size(); ++i) mine.push_back(static_cast<double>(x[i][where_.axis]));
+            for (std::size_t i = 0; i < n; ++i)
+                if (owns(i)) mine.push_back(static_cast<double>(x[i][where_.axis]));
             slabs_.balance(std::move(mine), comm_);
         }
         const auto ranks = static_cast<std::size_t>(comm_.size());
         std::vector<std::vector<char>> out(ranks);
-        history_table<int> leaving; // under (id, 0): the rank a migrant goes to
-        std::vector<char> keep(s.particles.size(), 1);
+        std::vector<int> leaving_to(n, -1); // the rank an owned particle leaves for
+        std::vector<char> keep(n, 0);
         {
-            const auto id = s.particles.template get<field::id>();
             std::vector<std::uint64_t> count(ranks, 0);
             std::vector<std::vector<char>> particles(ranks);
-            for (std::size_t i = 0; i < s.particles.size(); ++i) {
+            bool any_leaving = false;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!owns(i)) continue; // ghosts go; removed particles go for good
                 const int to = slabs_.owner(static_cast<double>(x[i][where_.axis]));
-                if (to == comm_.rank()) continue;
-                keep[i] = 0;
-                leaving.insert(id[i], 0, to);
+                if (to == comm_.rank()) {
+                    keep[i] = 1;
+                    continue;
+                }
+                leaving_to[i] = to;
+                any_leaving = true;
                 ++traffic_.migrated;
                 pack_particle(particles[static_cast<std::size_t>(to)], s.particles, i);
                 ++count[static_cast<std::size_t>(to)];
             }
             std::vector<std::vector<pair_entry>> pairs(ranks);
             std::vector<std::vector<wall_entry>> walls(ranks);
-            if (leaving.size() > 0) {
-                for (const auto& e : known.pairs.entries()) {
-                    int sent_to = -1;
-                    for (const std::uint64_t who : {e.a, e.b}) {
-                        const int* to = leaving.find(who, 0);
-                        if (!to || *to == sent_to) continue;
-                        pairs[static_cast<std::size_t>(*to)].push_back({e.a, e.b, e.value});
-                        sent_to = *to;
+            if (any_leaving) {
+                if (in_lists) {
+                    leaving_history_from_lists(s, leaving_to, pairs, walls);
+                } else {
+                    history_table<int> leaving; // under (id, 0)
+                    for (std::size_t i = 0; i < n; ++i)
+                        if (leaving_to[i] >= 0) leaving.insert(id[i], 0, leaving_to[i]);
+                    for (const auto& e : known.pairs.entries()) {
+                        int sent_to = -1;
+                        for (const std::uint64_t who : {e.a, e.b}) {
+                            const int* to = leaving.find(who, 0);
+                            if (!to || *to == sent_to) continue;
+                            pairs[static_cast<std::size_t>(*to)].push_back({e.a, e.b, e.value});
+                            sent_to = *to;
+                        }
                     }
+                    for (const auto& e : known.walls.entries())
+                        if (const int* to = leaving.find(e.a, 0))
+                            walls[static_cast<std::size_t>(*to)].push_back({e.a, static_cast<std::uint32_t>(e.b), e.value});
                 }
-                for (const auto& e : known.walls.entries())
-                    if (const int* to = leaving.find(e.a, 0))
-                        walls[static_cast<std::size_t>(*to)].push_back({e.a, static_cast<std::uint32_t>(e.b), e.value});
             }
             for (std::size_t r = 0; r < ranks; ++r) {
                 put(out[r], count[r]);
@@ -585,13 +610,20 @@ private:
                 for (const auto& e : walls[r]) put(out[r], e);
             }
         }
+        std::optional<lists_before> before;
+        if (in_lists) {
+            before.emplace();
+            before->keys = keys_;
+            before->owned.resize(n);
+            for (std::size_t i = 0; i < n; ++i) before->owned[i] = owns(i);
+        }
         compact(s, keep);
         for (const auto& bytes : out) traffic_.exchange_bytes += bytes.size();
         const auto in = comm_.exchange(out);
         for (const auto& bytes : in) {
             reader r{bytes};
-            const auto n = r.template get<std::uint64_t>();
-            for (std::uint64_t k = 0; k < n; ++k) {
+            const auto arrivals = r.template get<std::uint64_t>();
+            for (std::uint64_t k = 0; k < arrivals; ++k) {
                 keys_.push_back(unpack_particle(r, s.particles));
                 owner_.push_back(comm_.rank());
             }
@@ -599,7 +631,45 @@ private:
         }
         if (sort_due) resort();
         ++traffic_.exchanges;
-        build_ghosts_and_lists(std::move(known), true);
+        build_ghosts_and_lists(std::move(known), true, before ? &*before : nullptr);
+    }
+
+    /// The history that leaves with the particles of `leaving_to` (>= 0: the rank it goes to), read
+    /// from the lists in the order collect() visits them, so the same entries go out in the same order.
+    void leaving_history_from_lists(const state& s, const std::vector<int>& leaving_to,
+                                    std::vector<std::vector<pair_entry>>& pairs,
+                                    std::vector<std::vector<wall_entry>>& walls) const {
+        if constexpr (Sim::has_history) {
+            using law = typename Sim::law_type;
+            const auto id = s.particles.template get<field::id>();
+            for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
+                for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
+                    const std::uint32_t j = s.pairs.neighbors[k];
+                    if (leaving_to[i] < 0 && leaving_to[j] < 0) continue;
+                    if (s.pair_history[k] == zero_value<history_type>()) continue;
+                    // As collect() records it: under (lower id, higher id), seen from the lower.
+                    const bool from_i = id[i] < id[j];
+                    const pair_entry e = from_i ? pair_entry{id[i], id[j], s.pair_history[k]}
+                                                : pair_entry{id[j], id[i], law::template mirrored<Real, D>(s.pair_history[k])};
+                    int sent_to = -1;
+                    for (const int to : {leaving_to[from_i ? i : j], leaving_to[from_i ? j : i]}) {
+                        if (to < 0 || to == sent_to) continue;
+                        pairs[static_cast<std::size_t>(to)].push_back(e);
+                        sent_to = to;
+                    }
+                }
+            for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i) {
+                if (leaving_to[i] < 0) continue;
+                for (std::uint32_t k = s.wall_contacts.offsets[i]; k < s.wall_contacts.offsets[i + 1]; ++k)
+                    if (!(s.wall_history[k] == zero_value<history_type>()))
+                        walls[static_cast<std::size_t>(leaving_to[i])].push_back({id[i], s.wall_contacts.neighbors[k], s.wall_history[k]});
+            }
+        } else {
+            (void)s;
+            (void)leaving_to;
+            (void)pairs;
+            (void)walls;
+        }
     }
 
     /// The keys of a spatial sort at this step (pipeline::sort_particles over all the ranks'
@@ -624,9 +694,16 @@ private:
         for (std::size_t i = 0; i < s.particles.size(); ++i) keys_[i] = {Sim::pipeline_type::sort_code(x[i], lo, h), id[i]};
     }
 
+    /// What an exchange that keeps the history in the lists remembers of the particles before it.
+    struct lists_before {
+        std::vector<order_key> keys;
+        std::vector<char> owned;
+    };
+
     /// From the owned particles alone: sends each to the ranks whose slab it is near, puts the
-    /// whole in the serial order, rebuilds the lists and fills their history from `known`.
-    void build_ghosts_and_lists(histories known, bool count_traffic) {
+    /// whole in the serial order, rebuilds the lists and fills their history from `known` (and,
+    /// with `before`, from the lists, which are still those of the particles before).
+    void build_ghosts_and_lists(histories known, bool count_traffic, const lists_before* before = nullptr) {
         state& s = sim_.run_state();
         owned_ = s.particles.size();
         const auto ranks = static_cast<std::size_t>(comm_.size());
@@ -650,13 +727,17 @@ private:
             }
         }
         order(s.particles, keys_, &owner_);
-        // Fresh lists: the history comes from `known`, not from lists in another numbering.
-        s.pairs = pair_list{};
-        s.wall_contacts = pair_list{};
-        s.pair_history.clear();
-        s.wall_history.clear();
-        sim_.stages().rebuild_neighbors(s);
-        fill_history(s, known, owner_, comm_.rank());
+        if (before) {
+            carry_history(s, known, *before);
+        } else {
+            // Fresh lists: the history comes from `known`, not from lists in another numbering.
+            s.pairs = pair_list{};
+            s.wall_contacts = pair_list{};
+            s.pair_history.clear();
+            s.wall_history.clear();
+            sim_.stages().rebuild_neighbors(s);
+            fill_history(s, known, owner_, comm_.rank());
+        }
         send_.assign(ranks, {});
         receive_.assign(ranks, {});
         const auto x = std::as_const(s.particles).template get<field::position>();
@@ -668,6 +749,61 @@ private:
             const double c = static_cast<double>(x[i][where_.axis]);
             for (int r = 0; r < comm_.size(); ++r)
                 if (r != comm_.rank() && slabs_.near(r, c, width_)) send_[static_cast<std::size_t>(r)].push_back(static_cast<std::uint32_t>(i));
+        }
+    }
+
+    /// New lists whose history comes from the old ones, renumbered: the particles held before
+    /// and after have the same keys, in the same order on both sides, so a merge of the two key
+    /// sequences is the renumbering. A remapped entry is exact where the particle it is owned for
+    /// now was owned here before too (this rank evaluated the contact). A particle owned now that
+    /// was not (a migrant) takes its contacts' history from `arrived`, which its old owner sent.
+    /// Contacts with no owned particle keep none, as fill_history leaves them.
+    void carry_history(state& s, const histories& arrived, const lists_before& before) {
+        const int me = comm_.rank();
+        index_map map(before.keys.size(), removed_index);
+        std::vector<char> owned_before(keys_.size(), 0);
+        for (std::size_t a = 0, b = 0; a < before.keys.size() && b < keys_.size();) {
+            if (before.keys[a] < keys_[b]) {
+                ++a;
+            } else if (keys_[b] < before.keys[a]) {
+                ++b;
+            } else {
+                map[a] = static_cast<std::uint32_t>(b);
+                owned_before[b] = before.owned[a];
+                ++a;
+                ++b;
+            }
+        }
+        sim_.stages().rebuild_neighbors(s, map);
+        if constexpr (Sim::has_history) {
+            using law = typename Sim::law_type;
+            const auto id = s.particles.template get<field::id>();
+            auto migrant = [&](std::size_t i) { return owner_[i] == me && !owned_before[i]; };
+            for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
+                for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
+                    const std::uint32_t j = s.pairs.neighbors[k];
+                    history_type& h = s.pair_history[k];
+                    if (owner_[i] != me && owner_[j] != me) {
+                        h = zero_value<history_type>();
+                    } else if (migrant(i) || migrant(j)) {
+                        h = zero_value<history_type>();
+                        if (id[i] < id[j]) {
+                            if (const history_type* e = arrived.pairs.find(id[i], id[j])) h = *e;
+                        } else if (const history_type* e = arrived.pairs.find(id[j], id[i])) {
+                            h = law::template mirrored<Real, D>(*e);
+                        }
+                    }
+                }
+            for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i) {
+                if (owner_[i] == me && !migrant(i)) continue;
+                for (std::uint32_t k = s.wall_contacts.offsets[i]; k < s.wall_contacts.offsets[i + 1]; ++k) {
+                    s.wall_history[k] = zero_value<history_type>();
+                    if (owner_[i] != me) continue;
+                    if (const history_type* e = arrived.walls.find(id[i], s.wall_contacts.neighbors[k])) s.wall_history[k] = *e;
+                }
+            }
+        } else {
+            (void)arrived;
         }
     }
 
