@@ -61,9 +61,32 @@ TEST_CASE("exchange, swap_known, gather_all and gather_to_root deliver every byt
     }
 }
 
-TEST_CASE("a message limit outside 1 to 2^31 - 1 bytes is refused, naming it") {
+TEST_CASE("swap_known, the ghost update, goes in pieces of at most step_piece bytes and delivers every byte") {
+    for (const std::size_t piece : {std::size_t{1}, std::size_t{5}, mpi::communicator::default_step_piece}) {
+        CAPTURE(piece);
+        const mpi::communicator comm(MPI_COMM_WORLD, mpi::communicator::default_message_limit, piece);
+        CHECK(comm.step_piece() == piece);
+        const int me = comm.rank(), n = comm.size();
+        const std::size_t scale = 11;
+        std::vector<std::vector<char>> out, known(static_cast<std::size_t>(n));
+        for (int to = 0; to < n; ++to) out.push_back(payload(me, to, scale));
+        for (int from = 0; from < n; ++from)
+            if (from != me) known[static_cast<std::size_t>(from)].resize(payload(from, me, scale).size());
+        comm.swap_known(out, known);
+        for (int from = 0; from < n; ++from)
+            if (from != me) CHECK(known[static_cast<std::size_t>(from)] == payload(from, me, scale));
+    }
+    // A message limit below the piece caps it.
+    CHECK(mpi::communicator(MPI_COMM_WORLD, 3, 4000).step_piece() == 3);
+    CHECK(mpi::communicator().step_piece() == mpi::communicator::default_step_piece);
+}
+
+TEST_CASE("a message limit or step piece outside 1 to 2^31 - 1 bytes is refused, naming it") {
     CHECK_THROWS_WITH_AS(mpi::communicator(MPI_COMM_WORLD, 0), doctest::Contains("message_limit"), invalid_parameter);
     CHECK_THROWS_WITH_AS(mpi::communicator(MPI_COMM_WORLD, std::size_t{1} << 31), doctest::Contains("1 to 2^31 - 1"),
+                         invalid_parameter);
+    CHECK_THROWS_WITH_AS(mpi::communicator(MPI_COMM_WORLD, 64, 0), doctest::Contains("step_piece"), invalid_parameter);
+    CHECK_THROWS_WITH_AS(mpi::communicator(MPI_COMM_WORLD, 64, std::size_t{1} << 31), doctest::Contains("step_piece"),
                          invalid_parameter);
 }
 

@@ -47,12 +47,25 @@ public:
     /// messages of at most this many bytes.
     static constexpr std::size_t default_message_limit = std::size_t{1} << 30;
 
+    /// The largest piece of a message that goes at every step (swap_known: the ghost update).
+    /// OpenMPI's shared-memory transport (vader) sends up to its eager limit, 4 KB by default, in
+    /// one copy, and a longer message by a rendezvous: a handshake and a process_vm_readv system
+    /// call. The ghost update of the 3D peer silo on 2 ranks is about 7 KB a step; in pieces of
+    /// 4000 bytes the discharge runs 2.4 % faster (docs/scaling.md). Other transports take the
+    /// pieces as they are.
+    static constexpr std::size_t default_step_piece = 4000;
+
     /// `message_limit`: the longest single message, in bytes (1 to 2^31 - 1); a test lowers it to
     /// send short buffers in many pieces, the path that a buffer over 2^30 bytes takes.
-    explicit communicator(MPI_Comm comm = MPI_COMM_WORLD, std::size_t message_limit = default_message_limit)
-        : comm_(comm), message_limit_(message_limit) {
+    /// `step_piece`: the longest piece of a message sent at every step (1 to 2^31 - 1): raise it
+    /// to a transport's eager limit.
+    explicit communicator(MPI_Comm comm = MPI_COMM_WORLD, std::size_t message_limit = default_message_limit,
+                          std::size_t step_piece = default_step_piece)
+        : comm_(comm), message_limit_(message_limit), step_piece_(std::min(step_piece, message_limit)) {
         require(message_limit >= 1 && message_limit <= static_cast<std::size_t>(std::numeric_limits<int>::max()),
                 "message_limit", static_cast<double>(message_limit), "bytes", "1 to 2^31 - 1");
+        require(step_piece >= 1 && step_piece <= static_cast<std::size_t>(std::numeric_limits<int>::max()), "step_piece",
+                static_cast<double>(step_piece), "bytes", "1 to 2^31 - 1");
         MPI_Comm_rank(comm_, &rank_);
         MPI_Comm_size(comm_, &size_);
     }
@@ -60,6 +73,8 @@ public:
     int size() const { return size_; }
     MPI_Comm native() const { return comm_; }
     std::size_t message_limit() const { return message_limit_; }
+    /// The longest piece of a message sent at every step: step_piece, or message_limit if lower.
+    std::size_t step_piece() const { return step_piece_; }
 
     /// How many ranks share this rank's node (MPI_COMM_TYPE_SHARED): to divide its cores among them.
     int ranks_on_this_node() const {
@@ -115,10 +130,10 @@ public:
         for (int r = 0; r < size_; ++r) {
             if (r == rank_) continue;
             in[static_cast<std::size_t>(r)].resize(static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]));
-            post_receive(in[static_cast<std::size_t>(r)], r, tag_gather_all, requests);
+            post_receive(in[static_cast<std::size_t>(r)], r, tag_gather_all, requests, message_limit_);
         }
         for (int r = 0; r < size_; ++r)
-            if (r != rank_) post_send(mine, r, tag_gather_all, requests);
+            if (r != rank_) post_send(mine, r, tag_gather_all, requests, message_limit_);
         wait(requests);
         in[static_cast<std::size_t>(rank_)] = mine;
         return in;
@@ -138,7 +153,7 @@ public:
         std::vector<std::vector<char>> in(n);
         for (std::size_t r = 0; r < n; ++r)
             if (r != static_cast<std::size_t>(rank_)) in[r].resize(static_cast<std::size_t>(receive_sizes[r]));
-        swap(out, in, tag_exchange);
+        swap(out, in, tag_exchange, message_limit_);
         in[static_cast<std::size_t>(rank_)] = out[static_cast<std::size_t>(rank_)];
         return in;
     }
@@ -147,7 +162,7 @@ public:
     /// both sides (in[r] is sized by the caller): point to point, with the ranks that have
     /// something to send or receive only, and no collective.
     void swap_known(const std::vector<std::vector<char>>& out, std::vector<std::vector<char>>& in) const {
-        swap(out, in, tag_swap_known);
+        swap(out, in, tag_swap_known, step_piece_);
     }
 
     /// Rank 0 receives every rank's bytes, in rank order (the others get nothing).
@@ -162,10 +177,10 @@ public:
             in[0] = mine;
             for (int r = 1; r < size_; ++r) {
                 in[static_cast<std::size_t>(r)].resize(static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]));
-                post_receive(in[static_cast<std::size_t>(r)], r, tag_gather_to_root, requests);
+                post_receive(in[static_cast<std::size_t>(r)], r, tag_gather_to_root, requests, message_limit_);
             }
         } else {
-            post_send(mine, 0, tag_gather_to_root, requests);
+            post_send(mine, 0, tag_gather_to_root, requests, message_limit_);
         }
         wait(requests);
         return in;
@@ -192,28 +207,31 @@ private:
 
     /// Posts in[r] as receives from, and out[r] as sends to, every other rank with bytes to move,
     /// and waits for them all.
-    void swap(const std::vector<std::vector<char>>& out, std::vector<std::vector<char>>& in, int tag) const {
+    void swap(const std::vector<std::vector<char>>& out, std::vector<std::vector<char>>& in, int tag,
+              std::size_t piece) const {
         std::vector<MPI_Request> requests;
         for (std::size_t r = 0; r < in.size(); ++r)
-            if (static_cast<int>(r) != rank_) post_receive(in[r], static_cast<int>(r), tag, requests);
+            if (static_cast<int>(r) != rank_) post_receive(in[r], static_cast<int>(r), tag, requests, piece);
         for (std::size_t r = 0; r < out.size(); ++r)
-            if (static_cast<int>(r) != rank_) post_send(out[r], static_cast<int>(r), tag, requests);
+            if (static_cast<int>(r) != rank_) post_send(out[r], static_cast<int>(r), tag, requests, piece);
         wait(requests);
     }
 
-    // A buffer goes as consecutive messages of at most message_limit_ bytes under one tag; MPI
-    // keeps messages between two ranks under one tag in the order they were posted, so the
-    // receiving side's pieces line up.
-    void post_send(const std::vector<char>& bytes, int to, int tag, std::vector<MPI_Request>& requests) const {
-        for (std::size_t at = 0; at < bytes.size(); at += message_limit_) {
-            const auto count = static_cast<int>(std::min(message_limit_, bytes.size() - at));
+    // A buffer goes as consecutive messages of at most `piece` bytes under one tag; MPI keeps
+    // messages between two ranks under one tag in the order they were posted, so the receiving
+    // side's pieces line up.
+    void post_send(const std::vector<char>& bytes, int to, int tag, std::vector<MPI_Request>& requests,
+                   std::size_t piece) const {
+        for (std::size_t at = 0; at < bytes.size(); at += piece) {
+            const auto count = static_cast<int>(std::min(piece, bytes.size() - at));
             requests.emplace_back();
             MPI_Isend(bytes.data() + at, count, MPI_CHAR, to, tag, comm_, &requests.back());
         }
     }
-    void post_receive(std::vector<char>& bytes, int from, int tag, std::vector<MPI_Request>& requests) const {
-        for (std::size_t at = 0; at < bytes.size(); at += message_limit_) {
-            const auto count = static_cast<int>(std::min(message_limit_, bytes.size() - at));
+    void post_receive(std::vector<char>& bytes, int from, int tag, std::vector<MPI_Request>& requests,
+                      std::size_t piece) const {
+        for (std::size_t at = 0; at < bytes.size(); at += piece) {
+            const auto count = static_cast<int>(std::min(piece, bytes.size() - at));
             requests.emplace_back();
             MPI_Irecv(bytes.data() + at, count, MPI_CHAR, from, tag, comm_, &requests.back());
         }
@@ -245,6 +263,7 @@ private:
 
     MPI_Comm comm_;
     std::size_t message_limit_ = default_message_limit;
+    std::size_t step_piece_ = default_step_piece;
     int rank_ = 0;
     int size_ = 1;
 };
