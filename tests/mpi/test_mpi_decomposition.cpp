@@ -47,6 +47,24 @@ TEST_CASE("a falling, settling, sorted frictional bed on P fixed slabs is the se
     }
 }
 
+TEST_CASE("the balancer gives each slab its share of the particles, to the particle, at the hand-over and at each rebuild") {
+    mpi::communicator comm;
+    mpi::distributed<sim_t> split(make_bed(), comm, along_z(1));
+    const auto r = static_cast<std::uint64_t>(comm.rank()), p = static_cast<std::uint64_t>(comm.size());
+    auto share = [&](std::uint64_t n) {
+        return static_cast<std::uint64_t>(std::llround(static_cast<double>(n) * static_cast<double>(r + 1) / static_cast<double>(p))) -
+               static_cast<std::uint64_t>(std::llround(static_cast<double>(n) * static_cast<double>(r) / static_cast<double>(p)));
+    };
+    CHECK(split.owned_count() == share(150));
+    // 15 ms: the beads are still falling, spread over more than the slabs' minimum thickness, so
+    // no plane is pushed off its count; each rebuild re-places the planes and migrates.
+    split.run_steps(3000);
+    const auto& planes = split.subdomains().planes();
+    for (std::size_t k = 0; k + 1 < planes.size(); ++k) REQUIRE(planes[k + 1] - planes[k] > 2e-3);
+    CHECK(split.sent().exchanges > 10);
+    CHECK(split.owned_count() == share(150));
+}
+
 TEST_CASE("a run handed over after a serial start continues on P ranks as the serial run does, bit for bit") {
     mpi::communicator comm;
     sim_t serial = make_bed();

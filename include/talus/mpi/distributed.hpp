@@ -872,11 +872,12 @@ private:
 
     /// A ghost's force is incomplete (its partners beyond the shell are missing); it moves by
     /// none, and the next forward() puts it where its owner moved it.
+    /// The ghosts are the particles forward() updates (receive_), a few per cent of the store.
     void clear_ghost_forces() {
         state& s = sim_.run_state();
         auto f = s.particles.template get<field::force>();
-        for (std::size_t i = 0; i < f.size(); ++i)
-            if (owner_[i] != comm_.rank()) {
+        for (const auto& ghosts : receive_)
+            for (const std::uint32_t i : ghosts) {
                 f[i] = vector::Zero();
                 if constexpr (Sim::rotating) s.particles.template get<field::torque>()[i] = zero_value<typename Sim::spin>();
             }
