@@ -519,7 +519,8 @@ private:
     /// Without a spatial sort, the particles that a rank holds before and after keep their keys,
     /// so the old lists map onto the new ones by an order-preserving renumbering: their history
     /// then moves as in a serial rebuild (remap_history), and only the migrants' travels keyed by
-    /// ids. Hashing every contact of the rank at each rebuild cost 4 % of a 2-rank discharge.
+    /// ids. Hashing every contact of the rank at each rebuild took 3.5 % of a 2-rank discharge's
+    /// samples (docs/scaling.md).
     void exchange(bool sort_due) {
         const bool in_lists = Sim::has_history && !sort_due && strictly_ordered(keys_);
         migrate_and_rebuild(in_lists ? histories{} : collect(sim_.run_state(), false), sort_due, in_lists);
