@@ -180,6 +180,13 @@ TEST_CASE("settings that differ between ranks: the same error on every rank, nam
     CHECK_THROWS_WITH_AS(mpi::distributed<sim_t>(make_bed(s), comm, along_z()),
                          doctest::Contains("mismatched settings across ranks: time_step is 5e-06 on rank 0 and 4e-06 on rank 1"),
                          simulation_error);
+    // Pieces of different sizes on the two sides of a message would not line up.
+    const mpi::communicator uneven(MPI_COMM_WORLD, mpi::communicator::default_message_limit,
+                                   comm.rank() == 1 ? 1000 : mpi::communicator::default_step_piece);
+    CHECK_THROWS_WITH_AS(mpi::distributed<sim_t>(make_bed(), uneven, along_z()),
+                         doctest::Contains("mismatched settings across ranks: the communicator's step_piece is 1000 bytes on "
+                                           "some rank and 4000 on another"),
+                         simulation_error);
 }
 
 int main(int argc, char** argv) {

@@ -384,6 +384,15 @@ private:
     }
 
     void agree_on_settings() {
+        // A message's pieces must be the same on both sides, so the communicators' piece sizes
+        // are compared first, by reductions: the comparisons below send in pieces themselves.
+        for (const auto& [value, name] : {std::pair{comm_.message_limit(), "message_limit"}, std::pair{comm_.step_piece(), "step_piece"}}) {
+            const double lowest = comm_.min(static_cast<double>(value)), highest = comm_.max(static_cast<double>(value));
+            if (lowest != highest)
+                throw simulation_error(std::string("mismatched settings across ranks: the communicator's ") + name + " is " +
+                                       detail::to_text(lowest) + " bytes on some rank and " + detail::to_text(highest) +
+                                       " on another; every rank must build the same communicator");
+        }
         const auto& c = sim_.config();
         const state& s = sim_.run_state();
         auto same = [&](double value, const std::string& name) {
