@@ -450,23 +450,34 @@ private:
         return key;
     }
 
+    /// A pair's history as every table holds it: under (lower id, higher id), seen from the
+    /// particle of the lower id (the law's `mirrored` turns it round).
+    static pair_entry recorded(std::uint64_t id_i, std::uint64_t id_j, const history_type& seen_from_i) {
+        if (id_i < id_j) return {id_i, id_j, seen_from_i};
+        return {id_j, id_i, Sim::law_type::template mirrored<Real, D>(seen_from_i)};
+    }
+    /// Sets `out` to the history of the pair (i, j) seen from i, if `table` holds it.
+    static void seen_from_first(const histories& table, std::uint64_t id_i, std::uint64_t id_j, history_type& out) {
+        if (id_i < id_j) {
+            if (const history_type* h = table.pairs.find(id_i, id_j)) out = *h;
+        } else if (const history_type* h = table.pairs.find(id_j, id_i)) {
+            out = Sim::law_type::template mirrored<Real, D>(*h);
+        }
+    }
+
     /// The exact history this rank holds: pairs with an owned particle and the walls of owned
     /// particles (`all`: every entry, for a state that is whole). Zero entries are left out.
     histories collect(const state& s, bool all) const {
         histories out;
         if constexpr (Sim::has_history) {
-            using law = typename Sim::law_type;
             const auto id = s.particles.template get<field::id>();
             out.pairs.reserve(s.pair_history.size());
             for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
                 for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
                     const std::uint32_t j = s.pairs.neighbors[k];
                     if (!(all || owns(i) || owns(j)) || s.pair_history[k] == zero_value<history_type>()) continue;
-                    if (id[i] < id[j]) {
-                        out.pairs.insert(id[i], id[j], s.pair_history[k]);
-                    } else {
-                        out.pairs.insert(id[j], id[i], law::template mirrored<Real, D>(s.pair_history[k]));
-                    }
+                    const pair_entry e = recorded(id[i], id[j], s.pair_history[k]);
+                    out.pairs.insert(e.a, e.b, e.h);
                 }
             out.walls.reserve(s.wall_history.size());
             for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i)
@@ -650,17 +661,14 @@ private:
                                     std::vector<std::vector<pair_entry>>& pairs,
                                     std::vector<std::vector<wall_entry>>& walls) const {
         if constexpr (Sim::has_history) {
-            using law = typename Sim::law_type;
             const auto id = s.particles.template get<field::id>();
             for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
                 for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
                     const std::uint32_t j = s.pairs.neighbors[k];
                     if (leaving_to[i] < 0 && leaving_to[j] < 0) continue;
                     if (s.pair_history[k] == zero_value<history_type>()) continue;
-                    // As collect() records it: under (lower id, higher id), seen from the lower.
+                    const pair_entry e = recorded(id[i], id[j], s.pair_history[k]);
                     const bool from_i = id[i] < id[j];
-                    const pair_entry e = from_i ? pair_entry{id[i], id[j], s.pair_history[k]}
-                                                : pair_entry{id[j], id[i], law::template mirrored<Real, D>(s.pair_history[k])};
                     int sent_to = -1;
                     for (const int to : {leaving_to[from_i ? i : j], leaving_to[from_i ? j : i]}) {
                         if (to < 0 || to == sent_to) continue;
@@ -786,7 +794,6 @@ private:
         }
         sim_.stages().rebuild_neighbors(s, map);
         if constexpr (Sim::has_history) {
-            using law = typename Sim::law_type;
             const auto id = s.particles.template get<field::id>();
             auto migrant = [&](std::size_t i) { return owner_[i] == me && !owned_before[i]; };
             for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
@@ -797,11 +804,7 @@ private:
                         h = zero_value<history_type>();
                     } else if (migrant(i) || migrant(j)) {
                         h = zero_value<history_type>();
-                        if (id[i] < id[j]) {
-                            if (const history_type* e = arrived.pairs.find(id[i], id[j])) h = *e;
-                        } else if (const history_type* e = arrived.pairs.find(id[j], id[i])) {
-                            h = law::template mirrored<Real, D>(*e);
-                        }
+                        seen_from_first(arrived, id[i], id[j], h);
                     }
                 }
             for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i) {
@@ -821,17 +824,12 @@ private:
     /// `known`: a pair recorded from its other particle is mirrored.
     static void fill_history(state& s, const histories& known, const std::vector<int>& owner, int me) {
         if constexpr (Sim::has_history) {
-            using law = typename Sim::law_type;
             const auto id = s.particles.template get<field::id>();
             for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
                 for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
                     const std::uint32_t j = s.pairs.neighbors[k];
                     if (owner[i] != me && owner[j] != me) continue;
-                    if (id[i] < id[j]) {
-                        if (const history_type* h = known.pairs.find(id[i], id[j])) s.pair_history[k] = *h;
-                    } else if (const history_type* h = known.pairs.find(id[j], id[i])) {
-                        s.pair_history[k] = law::template mirrored<Real, D>(*h);
-                    }
+                    seen_from_first(known, id[i], id[j], s.pair_history[k]);
                 }
             for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i) {
                 if (owner[i] != me) continue;
