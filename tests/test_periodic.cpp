@@ -115,12 +115,14 @@ TEST_CASE("in 2D, a disc pair across the periodic y boundary gets bit for bit th
     }
 }
 
-TEST_CASE("cell_list and verlet_list across periodic axes find exactly brute force's pairs, with 2 and more cells "
-          "per axis") {
+TEST_CASE("cell_list and verlet_list across periodic axes find exactly brute force's pairs, with fewer cells per axis "
+          "than the search spans and with more") {
     std::mt19937_64 rng(7);
     for (const double length : {2.3e-3, 2.9e-3, 7.0e-3}) {
         INFO("box length " << length << " m");
-        // Cut-off 2 r_max + skin = 1.1 mm: 2 cells along the periodic axes of the shortest box.
+        // Cut-off 2 r_max + skin = 1.1 mm, cells at least half that wide: 4, 5 and 12 cells along the
+        // periodic axes. The search spans 2 cells either side, so with 4 it visits every cell once,
+        // and with 5 the cells two away on either side are the same ring's two ends.
         periodic_box<double, 3, 0, 2> box(periodic<0, 2>{{0.0_m, units::length::from_value(-1e-3)},
                                                          {units::length::from_value(length), units::length::from_value(length - 1e-3)}});
         std::vector<vec<double, 3>> x;

@@ -1,6 +1,6 @@
 #pragma once
-// Linked cells: particles are binned into cells no smaller than the largest contact distance, and
-// only the 3^Dim surrounding cells are searched. Rebuilt every step when used alone; wrapped by
+// Linked cells: particles are binned into cells no smaller than half the largest contact distance,
+// and only the 5^Dim surrounding cells are searched. Rebuilt every step when used alone; wrapped by
 // verlet_list to be rebuilt only when particles have moved far enough.
 #include <algorithm>
 #include <array>
@@ -41,12 +41,14 @@ struct cell_list {
             fill_rows(ex, n, out, row_buffers_, [&](std::size_t i, std::vector<std::uint32_t>& row) {
                 const auto ci = cell_coords(x[i]);
                 const std::size_t row_begin = row.size();
-                visit_neighbour_cells<Space>(ci, [&](std::size_t cell) {
-                    for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+                const vec<Real, Dim> xi = x[i];
+                const Real reach = r[i] + skin;
+                visit_neighbour_ranges<Space>(ci, [&](std::uint32_t first, std::uint32_t last) {
+                    for (std::uint32_t k = first; k < last; ++k) {
                         const std::uint32_t j = sorted_[k];
                         if (j <= i) continue;
-                        const Real cut = r[i] + r[j] + skin;
-                        if (space.displacement(x[i], x[j]).squaredNorm() < cut * cut) row.push_back(j);
+                        const Real cut = reach + binned_[k].r;
+                        if (space.displacement(xi, binned_[k].x).squaredNorm() < cut * cut) row.push_back(j);
                     }
                 });
                 std::sort(row.begin() + static_cast<std::ptrdiff_t>(row_begin), row.end());
@@ -85,7 +87,7 @@ struct cell_list {
             } else {
                 (void)space;
             }
-            double h = std::max(2.0 * rmax + static_cast<double>(skin), 1e-300);
+            double h = std::max((2.0 * rmax + static_cast<double>(skin)) / split, 1e-300);
             // Cap the grid at a few cells per particle: a particle far away must not make the grid huge.
             const double max_cells = std::max(64.0, 4.0 * static_cast<double>(n));
             for (;;) {
@@ -113,6 +115,8 @@ struct cell_list {
             sorted_.resize(n);
             fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
             for (std::size_t i = 0; i < n; ++i) sorted_[fill_[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+            binned_.resize(n);
+            for (std::size_t k = 0; k < n; ++k) binned_[k] = {x[sorted_[k]], r[sorted_[k]]};
         }
 
         std::array<std::int64_t, Dim> cell_coords(const vec<Real, Dim>& p) const {
@@ -130,32 +134,38 @@ struct cell_list {
             return f;
         }
 
-        /// Along a periodic axis the neighbours of the end cells are across the boundary; with
-        /// fewer than 3 cells on it every cell is visited once.
+        /// The cells within `split` cells of c along every axis, as ranges [first, last) of
+        /// sorted_. Along axis 0, the fastest in flat(), the cells of an open axis are adjacent,
+        /// so each row of them is one range. Along a periodic axis the neighbours of the end cells
+        /// are across the boundary; with fewer than 2 split + 1 cells on it every cell is visited once.
         template <class Space, class F>
-        void visit_neighbour_cells(const std::array<std::int64_t, Dim>& c, F&& f) const {
+        void visit_neighbour_ranges(const std::array<std::int64_t, Dim>& c, F&& f) const {
             std::array<std::int64_t, Dim> lo, hi;
             for (int d = 0; d < Dim; ++d) {
                 if (Space::wraps(d)) {
-                    const bool few = counts_[d] < 3;
-                    lo[d] = few ? 0 : c[d] - 1;
-                    hi[d] = few ? counts_[d] - 1 : c[d] + 1;
+                    const bool few = counts_[d] < 2 * split + 1;
+                    lo[d] = few ? 0 : c[d] - split;
+                    hi[d] = few ? counts_[d] - 1 : c[d] + split;
                 } else {
-                    lo[d] = std::max<std::int64_t>(c[d] - 1, 0);
-                    hi[d] = std::min<std::int64_t>(c[d] + 1, counts_[d] - 1);
+                    lo[d] = std::max<std::int64_t>(c[d] - split, 0);
+                    hi[d] = std::min<std::int64_t>(c[d] + split, counts_[d] - 1);
                 }
             }
+            constexpr int first_stepped = Space::wraps(0) ? 0 : 1;
+            const auto row_length = static_cast<std::size_t>(Space::wraps(0) ? 1 : hi[0] - lo[0] + 1);
             std::array<std::int64_t, Dim> k = lo;
             for (;;) {
+                std::size_t cell;
                 if constexpr (Space::periodic) {
                     std::array<std::int64_t, Dim> wrapped = k;
                     for (int d = 0; d < Dim; ++d)
                         if (Space::wraps(d)) wrapped[d] = (k[d] + counts_[d]) % counts_[d];
-                    f(flat(wrapped));
+                    cell = flat(wrapped);
                 } else {
-                    f(flat(k));
+                    cell = flat(k);
                 }
-                int d = 0;
+                f(cell_start_[cell], cell_start_[cell + row_length]);
+                int d = first_stepped;
                 while (d < Dim) {
                     if (++k[d] <= hi[d]) break;
                     k[d] = lo[d];
@@ -165,6 +175,16 @@ struct cell_list {
             }
         }
 
+        /// Cells are 1/split of the largest contact distance wide: the (2 split + 1)^Dim cells
+        /// searched then cover less volume around a particle than 3^Dim cells of the full width
+        /// (5^3 / 8 = 15.6 against 27 full cells in 3D). The positions and radii are copied in
+        /// cell order, so each range is read from contiguous memory.
+        static constexpr int split = 2;
+        struct binned_particle {
+            vec<Real, Dim> x;
+            Real r;
+        };
+        std::vector<binned_particle> binned_;
         std::array<std::int64_t, Dim> counts_{};
         std::array<double, Dim> origin_{};
         std::array<double, Dim> inverse_width_{};
