@@ -47,6 +47,27 @@ TEST_CASE("a falling, settling, sorted frictional bed on P fixed slabs is the se
     }
 }
 
+TEST_CASE("a rank lists no contact that only its ghosts take part in: no ghost pair, no ghost's wall") {
+    mpi::communicator comm;
+    mpi::distributed<sim_t> split(make_bed(), comm, along_z(1));
+    split.run_steps(6000); // landed: ghosts touch each other, the cup's walls and owned beads
+    const auto& s = split.scene().run_state();
+    std::size_t with_ghost = 0;
+    for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
+        for (const std::uint32_t j : s.pairs.row(i)) {
+            CHECK((split.owns(i) || split.owns(j)));
+            with_ghost += !split.owns(i) || !split.owns(j);
+        }
+    for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i)
+        if (!split.owns(i)) CHECK(s.wall_contacts.row(i).empty());
+    CHECK(s.pairs.particle_count() == s.particles.size());
+    CHECK(s.wall_contacts.particle_count() == s.particles.size());
+    CHECK(s.pair_history.size() == s.pairs.size());
+    CHECK(s.wall_history.size() == s.wall_contacts.size());
+    // The ghosts' pairs with owned beads stay: the rank needs their forces.
+    if (comm.size() > 1) CHECK(comm.sum(static_cast<std::uint64_t>(with_ghost)) > 0);
+}
+
 TEST_CASE("the balancer gives each slab its share of the particles, to the particle, at the hand-over and at each rebuild") {
     mpi::communicator comm;
     mpi::distributed<sim_t> split(make_bed(), comm, along_z(1));

@@ -756,6 +756,7 @@ private:
             sim_.stages().rebuild_neighbors(s);
             fill_history(s, known, owner_, comm_.rank());
         }
+        unlist_ghost_contacts(s);
         send_.assign(ranks, {});
         receive_.assign(ranks, {});
         const auto x = std::as_const(s.particles).template get<field::position>();
@@ -876,6 +877,35 @@ private:
                     s.particles.template get<field::angular_velocity>()[i] = b.template get<typename Sim::spin>();
             }
         }
+    }
+
+    /// Drops from the lists the contacts that no owned particle takes part in: pairs of two
+    /// ghosts and the walls of ghosts. A ghost's force is cleared after each evaluation and the
+    /// history of such a contact is never read (it is zero after every exchange), so they were
+    /// evaluated for nothing: in the 2-rank silo, ghosts are 3 % of a rank's particles. The rows
+    /// stay, empty, so that the lists still cover every particle; an owned particle's contacts
+    /// keep their order, so its force sums keep their order and their bits.
+    void unlist_ghost_contacts(state& s) const {
+        const int me = comm_.rank();
+        auto keep_where = [&](pair_list& list, std::vector<history_type>& history, auto&& kept) {
+            std::uint32_t out = 0, begin = list.offsets[0];
+            for (std::size_t i = 0; i + 1 < list.offsets.size(); ++i) {
+                const std::uint32_t end = list.offsets[i + 1];
+                for (std::uint32_t k = begin; k < end; ++k) {
+                    if (!kept(i, list.neighbors[k])) continue;
+                    list.neighbors[out] = list.neighbors[k];
+                    if constexpr (Sim::has_history) history[out] = history[k];
+                    ++out;
+                }
+                list.offsets[i + 1] = out;
+                begin = end;
+            }
+            list.neighbors.resize(out);
+            if constexpr (Sim::has_history) history.resize(out);
+        };
+        keep_where(s.pairs, s.pair_history,
+                   [&](std::size_t i, std::uint32_t j) { return owner_[i] == me || owner_[j] == me; });
+        keep_where(s.wall_contacts, s.wall_history, [&](std::size_t i, std::uint32_t) { return owner_[i] == me; });
     }
 
     /// A ghost's force is incomplete (its partners beyond the shell are missing); it moves by
