@@ -121,8 +121,8 @@ TEST_CASE("cell_list and verlet_list across periodic axes find exactly brute for
     for (const double length : {2.3e-3, 2.9e-3, 7.0e-3}) {
         INFO("box length " << length << " m");
         // Cut-off 2 r_max + skin = 1.1 mm, cells at least half that wide: 4, 5 and 12 cells along the
-        // periodic axes. The search spans 2 cells either side, so with 4 it visits every cell once,
-        // and with 5 the cells two away on either side are the same ring's two ends.
+        // periodic axes. The search spans 2 cells either side: with 4 it visits every cell once
+        // (fewer than 5), with 5 the span reaches every cell once through the wrap.
         periodic_box<double, 3, 0, 2> box(periodic<0, 2>{{0.0_m, units::length::from_value(-1e-3)},
                                                          {units::length::from_value(length), units::length::from_value(length - 1e-3)}});
         std::vector<vec<double, 3>> x;
