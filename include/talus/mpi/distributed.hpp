@@ -776,7 +776,7 @@ private:
     /// sequences is the renumbering. A remapped entry is exact where the particle it is owned for
     /// now was owned here before too (this rank evaluated the contact). A particle owned now that
     /// was not (a migrant) takes its contacts' history from `arrived`, which its old owner sent.
-    /// Contacts with no owned particle keep none, as fill_history leaves them.
+    /// Contacts with no owned particle are left as they are: unlist_ghost_contacts drops them next.
     void carry_history(state& s, const histories& arrived, const lists_before& before) {
         const int me = comm_.rank();
         index_map map(before.keys.size(), removed_index);
@@ -800,19 +800,15 @@ private:
             for (std::size_t i = 0; i < s.pairs.particle_count(); ++i)
                 for (std::uint32_t k = s.pairs.offsets[i]; k < s.pairs.offsets[i + 1]; ++k) {
                     const std::uint32_t j = s.pairs.neighbors[k];
+                    if (!migrant(i) && !migrant(j)) continue;
                     history_type& h = s.pair_history[k];
-                    if (owner_[i] != me && owner_[j] != me) {
-                        h = zero_value<history_type>();
-                    } else if (migrant(i) || migrant(j)) {
-                        h = zero_value<history_type>();
-                        seen_from_first(arrived, id[i], id[j], h);
-                    }
+                    h = zero_value<history_type>();
+                    seen_from_first(arrived, id[i], id[j], h);
                 }
             for (std::size_t i = 0; i < s.wall_contacts.particle_count(); ++i) {
-                if (owner_[i] == me && !migrant(i)) continue;
+                if (!migrant(i)) continue;
                 for (std::uint32_t k = s.wall_contacts.offsets[i]; k < s.wall_contacts.offsets[i + 1]; ++k) {
                     s.wall_history[k] = zero_value<history_type>();
-                    if (owner_[i] != me) continue;
                     if (const history_type* e = arrived.walls.find(id[i], s.wall_contacts.neighbors[k])) s.wall_history[k] = *e;
                 }
             }
@@ -881,7 +877,7 @@ private:
 
     /// Drops from the lists the contacts that no owned particle takes part in: pairs of two
     /// ghosts and the walls of ghosts. A ghost's force is cleared after each evaluation and the
-    /// history of such a contact is never read (it is zero after every exchange), so they were
+    /// history of such a contact is never read, so they were
     /// evaluated for nothing: in the 2-rank silo, ghosts are 3 % of a rank's particles. The rows
     /// stay, empty, so that the lists still cover every particle; an owned particle's contacts
     /// keep their order, so its force sums keep their order and their bits.
