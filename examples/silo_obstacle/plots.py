@@ -338,8 +338,8 @@ def main():
     nprof = max((len(r["profiles"]) for r in timed), default=0)
     last = nprof - 1
     if nprof:
-        t0 = ref[0]["profiles"][0]["time"] if ref else 0.5
-        tl = ref[0]["profiles"][last]["time"] if ref else 0.0
+        # From the reference when there is one, else from any run (an archive may lack the reference).
+        t0, tl = (next(r["profiles"][k]["time"] for r in ref + timed if k < len(r["profiles"])) for k in (0, last))
         sel = [(r, f"D_obs {r['dobs']:g}, h_o {r['ho']:g}") for r in timed if r["dobs"] is not None]
         profile_figure(ref and [(ref[0], "no obstacle")] + sel or sel, 0,
                        f"Fig. 9: v_z at z = 5 mm, t = {t0:g} s, all obstacles", "fig9_profiles_all.png")
